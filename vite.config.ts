@@ -1,0 +1,25 @@
+import { defineConfig } from 'vite';
+
+// Cross-origin isolation gives SharedArrayBuffer, which multi-threaded WASM needs.
+export const isolationHeaders = {
+  'Cross-Origin-Opener-Policy': 'same-origin',
+  'Cross-Origin-Embedder-Policy': 'require-corp',
+};
+
+export default defineConfig({
+  root: 'web',
+  publicDir: '../public',
+  server: { host: '127.0.0.1', port: 5173, headers: isolationHeaders },
+  preview: { host: '127.0.0.1', port: 4173, headers: isolationHeaders },
+  optimizeDeps: { exclude: ['onnxruntime-web'] },
+  worker: { format: 'es' },
+  build: {
+    outDir: '../dist',
+    emptyOutDir: true,
+    target: 'es2022',
+    rolldownOptions: {
+      // ORT's pthread workers import their own chunk; it must not contain page code (toolchain.md §5.1).
+      output: { codeSplitting: { groups: [{ name: 'ort', test: /node_modules[\\/]onnxruntime-(web|common)/ }] } },
+    },
+  },
+});
