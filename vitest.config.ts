@@ -1,6 +1,10 @@
 import { defineConfig } from 'vitest/config';
 import { playwright } from '@vitest/browser-playwright';
+import { resolve } from 'node:path';
 import { isolationHeaders } from './vite.config';
+
+/** ../shared (golden data, real data sets) as the browser sees it through Vite's /@fs/ route. */
+const sharedDir = resolve(import.meta.dirname, '../shared');
 
 const chromiumArgs = [
   '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
@@ -8,7 +12,7 @@ const chromiumArgs = [
 ];
 
 export default defineConfig({
-  server: { host: '127.0.0.1', headers: isolationHeaders, fs: { allow: ['..'] } },
+  server: { host: '127.0.0.1', headers: isolationHeaders, fs: { allow: [import.meta.dirname, sharedDir] } },
   optimizeDeps: { exclude: ['onnxruntime-web'] },
   test: {
     testTimeout: 120_000,
@@ -27,6 +31,7 @@ export default defineConfig({
         test: {
           name: 'browser',
           include: ['tests/browser/**/*.test.ts'],
+          provide: { sharedUrl: `/@fs${sharedDir}` },
           browser: {
             enabled: true,
             headless: true,
