@@ -1,0 +1,69 @@
+/**
+ * Encoder graph: `image` float32 [1, 3, H, W] -> `tokens` float32 [1, N, dec_dim], N = (H/p)·(W/p).
+ * patch_embed Conv (weight as stored) -> enc_depth croco Blocks -> enc_norm -> decoder_embed.
+ * H and W are dynamic; the token grid reaches the graph through the RoPE inputs `rope_cos`/`rope_sin`
+ * [N, enc_head_dim] computed in TS (rope.ts), so one session serves every resolution and orientation.
+ */
+import type { Checkpoint } from '../checkpoint.ts';
+import { type Reloc3rConfig, reloc3rDims } from '../config.ts';
+import { type ComputeType, NetBuilder, type RopeValues } from './layers.ts';
+import type { WeightLayout } from './weights.ts';
+
+export const ENCODER_IO = {
+  image: 'image',
+  ropeCos: 'rope_cos',
+  ropeSin: 'rope_sin',
+  tokens: 'tokens',
+  /** Optional debug output: enc_norm output [N, enc_dim]. */
+  encOut: 'enc_out',
+} as const;
+
+export interface GraphBuildOptions {
+  computeType: ComputeType;
+  layout: (keys: readonly string[]) => WeightLayout;
+  /** Also output intermediate tensors (for parity debugging). */
+  debugOutputs?: boolean;
+}
+
+export interface BuiltGraph {
+  model: Uint8Array;
+  layout: WeightLayout;
+  /** Checkpoint keys this graph reads. */
+  keys: string[];
+  nodeCount: number;
+}
+
+export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint, opts: GraphBuildOptions): BuiltGraph {
+  const { encHeadDim } = reloc3rDims(config);
+  const net = new NetBuilder('reloc3r_encoder', checkpoint, opts.layout, opts.computeType);
+  const g = net.g;
+  const e = config.encEmbedDim;
+  const p = config.patchSize;
+  const image = net.input(ENCODER_IO.image, [1, 3, 'height', 'width']);
+  const rope: RopeValues = {
+    cos: net.input(ENCODER_IO.ropeCos, ['num_tokens', encHeadDim]),
+    sin: net.input(ENCODER_IO.ropeSin, ['num_tokens', encHeadDim]),
+  };
+  let x = net.scope('patch_embed', () => {
+    const conv = g.node('Conv', [image, net.w('patch_embed.proj.weight'), net.w('patch_embed.proj.bias')], {
+      kernel_shape: [p, p],
+      strides: [p, p],
+    }); // [1, E, H/p, W/p]
+    const flat = g.node('Reshape', [conv, g.int64s([e, -1])]); // [E, N], tokens row-major
+    return g.node('Transpose', [flat], { perm: [1, 0] }); // [N, E]
+  });
+  for (let i = 0; i < config.encDepth; i++) {
+    const b = `enc_blocks.${i}`;
+    x = net.scope(b, () => {
+      const a = net.add(x, net.selfAttention(net.layerNorm(x, `${b}.norm1`), `${b}.attn`, config.encNumHeads, encHeadDim, rope));
+      return net.add(a, net.mlp(net.layerNorm(a, `${b}.norm2`), `${b}.mlp`));
+    });
+  }
+  const normed = net.layerNorm(x, 'enc_norm');
+  const embedded = net.linear(normed, 'decoder_embed'); // [N, dec_dim]
+  const tokens = g.node('Reshape', [embedded, g.int64s([1, -1, config.decEmbedDim])]);
+  net.output(tokens, ENCODER_IO.tokens, [1, 'num_tokens', config.decEmbedDim]);
+  if (opts.debugOutputs) net.output(normed, ENCODER_IO.encOut, ['num_tokens', e]);
+  const nodeCount = g.nodeCount;
+  return { ...net.finish(), nodeCount };
+}

@@ -1,0 +1,179 @@
+/**
+ * Transformer building blocks on 2-D token activations [N, C], taking every weight as stored in the
+ * checkpoint (no Transpose/Reshape of initializers): Linear = Gemm(transB=1), LayerNormalization-17,
+ * exact GELU (Gelu-20), MatMul+Softmax attention with 2D RoPE on q and k.
+ *
+ * dtype-parametric: activations are in `computeType`; a stored weight of another dtype gets one Cast
+ * (ORT folds it at load). Graph inputs and outputs stay float32 (cast at the boundary).
+ */
+import type { Checkpoint, WeightDtype } from '../checkpoint.ts';
+import { type Dim, ElemType, OnnxGraphBuilder, float } from './onnx-builder.ts';
+import type { WeightLayout } from './weights.ts';
+
+export type ComputeType = 'float32' | 'float16';
+
+const STORED_ELEM: Record<WeightDtype, ElemType> = { F32: ElemType.FLOAT, F16: ElemType.FLOAT16, BF16: ElemType.BFLOAT16 };
+const COMPUTE_ELEM: Record<ComputeType, ElemType> = { float32: ElemType.FLOAT, float16: ElemType.FLOAT16 };
+
+const LN_EPS = 1e-6;
+
+/** RoPE tables of one token grid, as graph values: cos [N, head_dim] and signed sin [N, head_dim]. */
+export interface RopeValues {
+  cos: string;
+  sin: string;
+}
+
+export class NetBuilder {
+  readonly g: OnnxGraphBuilder;
+  readonly elem: ElemType;
+  private readonly weightValues = new Map<string, string>();
+  private readonly usedKeys: string[] = [];
+
+  constructor(
+    name: string,
+    private readonly checkpoint: Checkpoint,
+    private readonly layout: (keys: readonly string[]) => WeightLayout,
+    readonly computeType: ComputeType,
+  ) {
+    this.g = new OnnxGraphBuilder(name);
+    this.elem = COMPUTE_ELEM[computeType];
+  }
+
+  /** Value name of a checkpoint tensor in the compute type (external initializer, plus a Cast if needed). */
+  w(key: string): string {
+    const hit = this.weightValues.get(key);
+    if (hit) return hit;
+    if (!this.checkpoint.tensors.has(key)) throw new Error(`graph needs tensor ${key}, not in the checkpoint`);
+    this.usedKeys.push(key);
+    // The initializer is created in finish(), once the layout of all used keys is known.
+    const stored = STORED_ELEM[this.checkpoint.tensors.get(key)!.dtype];
+    const value = stored === this.elem ? key : this.g.scope(key, () => this.g.node('Cast', [key], { to: this.elem }));
+    this.weightValues.set(key, value);
+    return value;
+  }
+
+  /** A float scalar/vector constant in the compute type. */
+  constant(values: readonly number[], dims: readonly number[] = [values.length]): string {
+    return this.computeType === 'float16' ? this.g.float16s(values, dims) : this.g.float32s(values, dims);
+  }
+
+  /** A float32 graph input, cast to the compute type. */
+  input(name: string, shape: readonly Dim[]): string {
+    const v = this.g.input(name, ElemType.FLOAT, shape);
+    return this.elem === ElemType.FLOAT ? v : this.g.scope(name, () => this.g.node('Cast', [v], { to: this.elem }));
+  }
+
+  /** Declares a float32 graph output. */
+  output(value: string, name: string, shape: readonly Dim[]): void {
+    const v = this.elem === ElemType.FLOAT ? value : this.g.scope(name, () => this.g.node('Cast', [value], { to: ElemType.FLOAT }));
+    this.g.output(v, name, ElemType.FLOAT, shape);
+  }
+
+  scope<T>(name: string, fn: () => T): T {
+    return this.g.scope(name, fn);
+  }
+
+  /** Adds the external initializers for every weight used, and returns the model bytes and its layout. */
+  finish(): { model: Uint8Array; layout: WeightLayout; keys: string[] } {
+    const layout = this.layout(this.usedKeys);
+    for (const key of this.usedKeys) {
+      const t = this.checkpoint.tensors.get(key)!;
+      this.g.externalInitializer(key, STORED_ELEM[t.dtype], t.shape, layout.locate(key));
+    }
+    return { model: this.g.toModelBytes(), layout, keys: [...this.usedKeys] };
+  }
+
+  // ---- layers --------------------------------------------------------------------------------------
+
+  /** nn.Linear on [N, in]: Gemm(x, W[out,in], b, transB=1). */
+  linear(x: string, name: string): string {
+    return this.scope(name, () => this.g.node('Gemm', [x, this.w(`${name}.weight`), this.w(`${name}.bias`)], { transB: 1 }));
+  }
+
+  layerNorm(x: string, name: string): string {
+    return this.scope(name, () =>
+      this.g.node('LayerNormalization', [x, this.w(`${name}.weight`), this.w(`${name}.bias`)], {
+        axis: -1,
+        epsilon: float(LN_EPS),
+      }),
+    );
+  }
+
+  add(a: string, b: string): string {
+    return this.g.node('Add', [a, b]);
+  }
+
+  /** fc1 -> exact GELU -> fc2. */
+  mlp(x: string, name: string): string {
+    return this.scope(name, () => {
+      const h = this.g.node('Gelu', [this.linear(x, `${name}.fc1`)], { approximate: 'none' });
+      return this.linear(h, `${name}.fc2`);
+    });
+  }
+
+  /**
+   * 2D RoPE on x [..., N, head_dim] (croco RoPE2D): out = x·cos + swap(x)·sinSigned, where swap exchanges the
+   * two quarters inside each half (rotate-half pairing) and sinSigned carries the minus of the first quarter.
+   * The tables are computed in TS from the token grid (rope.ts).
+   */
+  rope(x: string, r: RopeValues, headDim: number): string {
+    const half = headDim / 2;
+    const quarter = headDim / 4;
+    const perm = Array.from({ length: headDim }, (_, j) => {
+      const h = Math.floor(j / half);
+      const i = j % half;
+      return h * half + (i < quarter ? i + quarter : i - quarter);
+    });
+    const swapped = this.g.node('Gather', [x, this.g.int64s(perm)], { axis: -1 });
+    return this.add(this.g.node('Mul', [x, r.cos]), this.g.node('Mul', [swapped, r.sin]));
+  }
+
+  /** softmax(q·kᵀ·scale)·v on [.., heads, Nq, d] and [.., heads, Nk, d]. */
+  private attentionCore(q: string, k: string, v: string, headDim: number): string {
+    const kt = this.g.node('Transpose', [k], { perm: [0, 2, 1] });
+    const scores = this.g.node('Mul', [this.g.node('MatMul', [q, kt]), this.constant([1 / Math.sqrt(headDim)], [])]);
+    return this.g.node('MatMul', [this.g.node('Softmax', [scores], { axis: -1 }), v]);
+  }
+
+  /** [N, heads·d] -> [heads, N, d] */
+  private splitHeads(x: string, heads: number, headDim: number): string {
+    const r = this.g.node('Reshape', [x, this.g.int64s([-1, heads, headDim])]);
+    return this.g.node('Transpose', [r], { perm: [1, 0, 2] });
+  }
+
+  /** [heads, N, d] -> [N, heads·d] */
+  private mergeHeads(x: string, heads: number, headDim: number): string {
+    const t = this.g.node('Transpose', [x], { perm: [1, 0, 2] });
+    return this.g.node('Reshape', [t, this.g.int64s([-1, heads * headDim])]);
+  }
+
+  /** croco Attention: qkv Linear, RoPE on q and k, attention, proj. */
+  selfAttention(x: string, name: string, heads: number, headDim: number, rope: RopeValues): string {
+    return this.scope(name, () => {
+      const qkv = this.linear(x, `${name}.qkv`); // [N, 3·C], rows [q | k | v], heads contiguous
+      const r = this.g.node('Reshape', [qkv, this.g.int64s([-1, 3 * heads, headDim])]);
+      const t = this.g.node('Transpose', [r], { perm: [1, 0, 2] }); // [3·heads, N, d]
+      const [q, k, v] = this.g.nodeN('Split', [t], 3, { axis: 0, num_outputs: 3 });
+      const o = this.attentionCore(this.rope(q, rope, headDim), this.rope(k, rope, headDim), v, headDim);
+      return this.linear(this.mergeHeads(o, heads, headDim), `${name}.proj`);
+    });
+  }
+
+  /** croco CrossAttention: q from x (own positions), k and v from the memory y (its positions). */
+  crossAttention(
+    x: string,
+    y: string,
+    name: string,
+    heads: number,
+    headDim: number,
+    ropeX: RopeValues,
+    ropeY: RopeValues,
+  ): string {
+    return this.scope(name, () => {
+      const q = this.rope(this.splitHeads(this.linear(x, `${name}.projq`), heads, headDim), ropeX, headDim);
+      const k = this.rope(this.splitHeads(this.linear(y, `${name}.projk`), heads, headDim), ropeY, headDim);
+      const v = this.splitHeads(this.linear(y, `${name}.projv`), heads, headDim);
+      return this.linear(this.mergeHeads(this.attentionCore(q, k, v, headDim), heads, headDim), `${name}.proj`);
+    });
+  }
+}

@@ -1,0 +1,240 @@
+/**
+ * Reloc3r as two ORT sessions built from a checkpoint: an encoder (one image -> tokens) and a decoder
+ * with the pose head (two token sets -> raw rot9/t per view). Encode and decode are separate so video
+ * localization can encode each frame once and decode it against many database images.
+ *
+ * How H, W reach the graphs: both graphs have dynamic token dims; the token grid enters as per-token RoPE
+ * tables (rope.ts, computed here and cached per grid). One session per graph therefore serves every
+ * resolution and orientation, and the weights are loaded once.
+ */
+import { type Checkpoint, type WeightDtype, validateCheckpoint } from './checkpoint.ts';
+import { type Reloc3rConfig, reloc3rDims } from './config.ts';
+import { DECODER_IO, buildDecoderGraph } from './graph/decoder.ts';
+import { ENCODER_IO, type BuiltGraph, buildEncoderGraph } from './graph/encoder.ts';
+import type { ComputeType } from './graph/layers.ts';
+import { type WeightLayoutKind, planWeightLayout } from './graph/weights.ts';
+import { type RopeTables, ropeTables } from './rope.ts';
+import type { SafetensorsHeader } from './safetensors.ts';
+import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, Tensor } from './runtime/types.ts';
+
+export interface Reloc3rModelOptions {
+  runtime: OrtRuntime;
+  config: Reloc3rConfig;
+  /** Parsed header of the safetensors file (validated against `config` here). */
+  header: SafetensorsHeader;
+  /** The whole safetensors file in memory, or (onnxruntime-web) its URL for ORT to fetch. */
+  weights: Uint8Array | string;
+  /** Default: the runtime's first backend ('cpu' for onnxruntime-node, 'wasm' for onnxruntime-web). */
+  backend?: Backend;
+  /** onnxruntime-node intra-op threads. */
+  numThreads?: number;
+  /** Activation dtype; 'float32' (default) is the reference for parity. */
+  computeType?: ComputeType;
+  /** Default: 'ranges' for bytes (each session gets only its tensors), 'whole-file' for a URL. */
+  layout?: WeightLayoutKind;
+  /** Name of the external file as written into the graphs. Default 'model.safetensors'. */
+  weightsFileName?: string;
+  /** Also return intermediate tensors (enc_norm and dec_norm outputs). */
+  debugOutputs?: boolean;
+}
+
+/** One image's encoder output, reusable across decode calls. */
+export interface EncodedImage {
+  readonly rows: number;
+  readonly cols: number;
+  readonly numTokens: number;
+  /** [1, N, dec_dim] float32, kept as the runtime's tensor so decode feeds it without a copy. */
+  readonly tokens: Tensor;
+  /** enc_norm output [N, enc_dim] when built with debugOutputs. */
+  readonly encOut?: Float32Array;
+}
+
+export interface HeadOutput {
+  /** fc_rot output, row-major 3x3 before the SVD orthogonalisation. */
+  rot9: Float32Array;
+  /** fc_t output (the raw, unnormalised translation). */
+  t: Float32Array;
+}
+
+export interface PairPrediction {
+  /** View-1 head: T_2from1 ("pose1"). */
+  view1: HeadOutput;
+  /** View-2 head: T_1from2 ("pose2to1", what the demos use). */
+  view2: HeadOutput;
+  /** dec_norm outputs [N1, dec_dim], [N2, dec_dim] when built with debugOutputs. */
+  decOut?: [Float32Array, Float32Array];
+}
+
+export interface Reloc3rModelInfo {
+  runtime: OrtRuntime['name'];
+  backend: Backend;
+  computeType: ComputeType;
+  /** Stored dtypes of the checkpoint (F16/BF16 are cast to the compute type in-graph). */
+  weightDtypes: WeightDtype[];
+  layout: WeightLayoutKind;
+  encoder: { nodes: number; modelBytes: number; externalParts: number };
+  decoder: { nodes: number; modelBytes: number; externalParts: number };
+}
+
+function externalData(graph: BuiltGraph, weights: Uint8Array | string, kind: WeightLayoutKind): ExternalDataEntry[] {
+  return graph.layout.parts.map((part) => {
+    if (typeof weights === 'string') {
+      if (kind !== 'whole-file') throw new Error("weights given as a URL need layout 'whole-file'");
+      return { path: part.path, data: weights };
+    }
+    const [s, e] = part.fileRange;
+    return { path: part.path, data: kind === 'whole-file' ? weights : weights.subarray(s, e) };
+  });
+}
+
+function floatData(t: Tensor): Float32Array {
+  if (t.type !== 'float32') throw new Error(`expected a float32 output, got ${t.type}`);
+  return (t.data as Float32Array).slice();
+}
+
+export class Reloc3rModel {
+  private readonly ropeCache = new Map<string, RopeTables>();
+  private queue: Promise<unknown> = Promise.resolve();
+  private disposed = false;
+
+  private constructor(
+    private readonly runtime: OrtRuntime,
+    readonly config: Reloc3rConfig,
+    private readonly encoder: InferenceSession,
+    private readonly decoder: InferenceSession,
+    readonly info: Reloc3rModelInfo,
+    private readonly debugOutputs: boolean,
+  ) {}
+
+  static async create(opts: Reloc3rModelOptions): Promise<Reloc3rModel> {
+    const { runtime, config } = opts;
+    const backend = opts.backend ?? runtime.backends[0];
+    if (!runtime.backends.includes(backend)) throw new Error(`${runtime.name} has no backend '${backend}'`);
+    if (typeof opts.weights === 'string' && !runtime.acceptsUrlData) {
+      throw new Error(`${runtime.name} needs the weights as bytes, not a URL/path string`);
+    }
+    const kind: WeightLayoutKind = opts.layout ?? (typeof opts.weights === 'string' ? 'whole-file' : 'ranges');
+    const computeType = opts.computeType ?? 'float32';
+    const checkpoint: Checkpoint = validateCheckpoint(opts.header, config);
+    if (typeof opts.weights !== 'string') {
+      const end = Math.max(...[...checkpoint.tensors.values()].map((t) => t.fileRange[1]));
+      if (opts.weights.byteLength < end) {
+        throw new Error(`weights hold ${opts.weights.byteLength} bytes but the header describes ${end}`);
+      }
+    }
+    const fileName = opts.weightsFileName ?? 'model.safetensors';
+    const graphOpts = {
+      computeType,
+      debugOutputs: opts.debugOutputs ?? false,
+      layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, kind, fileName),
+    };
+    const sessionConfig = { backend, numThreads: opts.numThreads };
+    // One graph at a time: its protobuf can be dropped once its session exists.
+    const encGraph = buildEncoderGraph(config, checkpoint, graphOpts);
+    const encoder = await runtime.createSession(encGraph.model, externalData(encGraph, opts.weights, kind), sessionConfig);
+    let decoder: InferenceSession;
+    let decGraph: BuiltGraph;
+    try {
+      decGraph = buildDecoderGraph(config, checkpoint, graphOpts);
+      decoder = await runtime.createSession(decGraph.model, externalData(decGraph, opts.weights, kind), sessionConfig);
+    } catch (err) {
+      await encoder.release();
+      throw err;
+    }
+    const summary = (g: BuiltGraph) => ({ nodes: g.nodeCount, modelBytes: g.model.byteLength, externalParts: g.layout.parts.length });
+    const info: Reloc3rModelInfo = {
+      runtime: runtime.name,
+      backend,
+      computeType,
+      weightDtypes: checkpoint.dtypes,
+      layout: kind,
+      encoder: summary(encGraph),
+      decoder: summary(decGraph),
+    };
+    return new Reloc3rModel(runtime, config, encoder, decoder, info, graphOpts.debugOutputs);
+  }
+
+  /** Runs jobs one at a time (an ORT session must not run concurrently with itself). */
+  private serial<T>(job: () => Promise<T>): Promise<T> {
+    const next = this.queue.then(() => {
+      if (this.disposed) throw new Error('Reloc3rModel was disposed');
+      return job();
+    });
+    this.queue = next.catch(() => undefined);
+    return next;
+  }
+
+  private rope(rows: number, cols: number, headDim: number): RopeTables {
+    const key = `${rows}x${cols}/${headDim}`;
+    let tables = this.ropeCache.get(key);
+    if (!tables) {
+      tables = ropeTables(rows, cols, headDim, this.config.ropeBase);
+      this.ropeCache.set(key, tables);
+    }
+    return tables;
+  }
+
+  private ropeFeeds(rows: number, cols: number, headDim: number): [Tensor, Tensor] {
+    const r = this.rope(rows, cols, headDim);
+    const dims = [rows * cols, headDim];
+    return [this.runtime.float32(r.cos, dims), this.runtime.float32(r.sin, dims)];
+  }
+
+  /** Encodes one preprocessed image, float32 CHW [1, 3, height, width] in [-1, 1]; any multiples of the patch size. */
+  encode(image: Float32Array, height: number, width: number): Promise<EncodedImage> {
+    const p = this.config.patchSize;
+    if (!Number.isInteger(height) || !Number.isInteger(width) || height <= 0 || width <= 0 || height % p || width % p) {
+      throw new Error(`image size ${width}x${height} is not a positive multiple of the patch size ${p}`);
+    }
+    if (image.length !== 3 * height * width) {
+      throw new Error(`image has ${image.length} values, expected 3*${height}*${width} = ${3 * height * width}`);
+    }
+    const rows = height / p;
+    const cols = width / p;
+    return this.serial(async () => {
+      const [cos, sin] = this.ropeFeeds(rows, cols, reloc3rDims(this.config).encHeadDim);
+      const out = await this.encoder.run({
+        [ENCODER_IO.image]: this.runtime.float32(image, [1, 3, height, width]),
+        [ENCODER_IO.ropeCos]: cos,
+        [ENCODER_IO.ropeSin]: sin,
+      });
+      const encOut = this.debugOutputs ? floatData(out[ENCODER_IO.encOut]) : undefined;
+      return { rows, cols, numTokens: rows * cols, tokens: out[ENCODER_IO.tokens], encOut };
+    });
+  }
+
+  /** Decodes a pair: view 1 attends to view 2 and vice versa; each view's head gives its raw pose. */
+  decode(view1: EncodedImage, view2: EncodedImage): Promise<PairPrediction> {
+    const d = this.config.decEmbedDim;
+    for (const v of [view1, view2]) {
+      const dims = v.tokens.dims;
+      if (dims.length !== 3 || dims[1] !== v.numTokens || dims[2] !== d) {
+        throw new Error(`encoded tokens [${dims.join(', ')}] do not fit this model (expected [1, ${v.numTokens}, ${d}])`);
+      }
+    }
+    return this.serial(async () => {
+      const hd = reloc3rDims(this.config).decHeadDim;
+      const feeds: Record<string, Tensor> = {};
+      [view1, view2].forEach((v, i) => {
+        const [cos, sin] = this.ropeFeeds(v.rows, v.cols, hd);
+        feeds[DECODER_IO.tokens[i]] = v.tokens;
+        feeds[DECODER_IO.ropeCos[i]] = cos;
+        feeds[DECODER_IO.ropeSin[i]] = sin;
+      });
+      const out = await this.decoder.run(feeds);
+      const head = (i: 0 | 1): HeadOutput => ({ rot9: floatData(out[DECODER_IO.rot9[i]]), t: floatData(out[DECODER_IO.t[i]]) });
+      const decOut: [Float32Array, Float32Array] | undefined = this.debugOutputs
+        ? [floatData(out[DECODER_IO.decOut[0]]), floatData(out[DECODER_IO.decOut[1]])]
+        : undefined;
+      return { view1: head(0), view2: head(1), decOut };
+    });
+  }
+
+  /** Releases both sessions (waits for a run in progress). */
+  async dispose(): Promise<void> {
+    await this.serial(async () => {
+      this.disposed = true;
+      await Promise.all([this.encoder.release(), this.decoder.release()]);
+    }).catch(() => undefined);
+  }
+}

@@ -1,0 +1,31 @@
+/** OrtRuntime on onnxruntime-node (CPU EP, or its bundled WebGPU EP). Node only. */
+import * as ort from 'onnxruntime-node';
+import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, SessionConfig, Tensor } from './types.ts';
+
+function sessionOptions(externalData: readonly ExternalDataEntry[], config: SessionConfig): InferenceSession.SessionOptions {
+  return {
+    executionProviders: [config.backend === 'webgpu' ? 'webgpu' : 'cpu'],
+    graphOptimizationLevel: 'all',
+    ...(config.numThreads ? { intraOpNumThreads: config.numThreads } : {}),
+    ...(config.optimizedModelFilePath ? { optimizedModelFilePath: config.optimizedModelFilePath } : {}),
+    // Encoder and decoder sessions take turns: spinning pool threads would fight each other (2.2x slower).
+    extra: { session: { intra_op: { allow_spinning: '0' } } },
+    externalData: externalData.map(({ path, data }) => {
+      if (typeof data === 'string') throw new Error('onnxruntime-node needs external data as bytes, not a path/URL string');
+      return { path, data };
+    }),
+  };
+}
+
+export const ortNodeRuntime: OrtRuntime = {
+  name: 'onnxruntime-node',
+  backends: ['cpu', 'webgpu'] satisfies Backend[],
+  acceptsUrlData: false,
+  createSession(model, externalData, config) {
+    if (config.backend === 'wasm') throw new Error("onnxruntime-node has no 'wasm' backend (use onnxruntime-web)");
+    return ort.InferenceSession.create(model, sessionOptions(externalData, config));
+  },
+  float32(data: Float32Array, dims: readonly number[]): Tensor {
+    return new ort.Tensor('float32', data, dims);
+  },
+};

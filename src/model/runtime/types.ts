@@ -1,0 +1,37 @@
+/**
+ * One interface over onnxruntime-node and onnxruntime-web, so the model code runs unchanged in Node and
+ * in the browser. Implementations: ort-node.ts (onnxruntime-node) and ort-web.ts (onnxruntime-web:
+ * WASM/WebGPU in the browser, WASM in Node). Types come from onnxruntime-common, which both share.
+ */
+import type { InferenceSession, Tensor } from 'onnxruntime-common';
+
+export type { InferenceSession, Tensor };
+
+/** 'cpu': onnxruntime-node CPU EP. 'wasm': onnxruntime-web WASM. 'webgpu': either runtime's WebGPU EP. */
+export type Backend = 'cpu' | 'wasm' | 'webgpu';
+
+/** An external data file for a session: `path` equals the initializers' `location`. */
+export interface ExternalDataEntry {
+  path: string;
+  /** The bytes, or (onnxruntime-web only) a URL that ORT fetches itself. */
+  data: Uint8Array | string;
+}
+
+export interface SessionConfig {
+  backend: Backend;
+  /** Intra-op threads (onnxruntime-node); onnxruntime-web uses the runtime-wide setting from its factory. */
+  numThreads?: number;
+  /** Save ORT's optimized graph here (onnxruntime-node only; debugging). */
+  optimizedModelFilePath?: string;
+}
+
+export interface OrtRuntime {
+  readonly name: 'onnxruntime-node' | 'onnxruntime-web';
+  /** Backends this runtime can be asked for (availability is only known when a session is created). */
+  readonly backends: readonly Backend[];
+  /** Whether externalData may be given as a URL string. */
+  readonly acceptsUrlData: boolean;
+  createSession(model: Uint8Array, externalData: readonly ExternalDataEntry[], config: SessionConfig): Promise<InferenceSession>;
+  /** A float32 CPU tensor of this runtime (tensors of another ORT build are not accepted by run()). */
+  float32(data: Float32Array, dims: readonly number[]): Tensor;
+}
