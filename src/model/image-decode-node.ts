@@ -1,0 +1,68 @@
+/**
+ * Node image decoding (the only Node-specific part of preprocessing): sharp / libvips with libjpeg-turbo, the
+ * decoder family PIL uses, so JPEG pixels match the reference. EXIF orientation is applied once (sharp's
+ * `rotate()` without an angle), embedded ICC profiles are ignored (PIL does no colour management), alpha is
+ * dropped without compositing and grey is replicated to RGB (PIL's `convert('RGB')`).
+ */
+import { readFile } from 'node:fs/promises';
+import { basename } from 'node:path';
+import sharp, { type OutputInfo } from 'sharp';
+import { checkDecodedSize, ImageDecodeError } from './image-errors.ts';
+import { checkEncodedImage } from './image-format.ts';
+import type { DecodedPixels } from './preprocess.ts';
+
+/** Decoded image in RGB, orientation applied. */
+export interface NodeDecodedImage extends DecodedPixels {
+  channels: 3;
+  data: Uint8Array;
+}
+
+/** Largest image (pixels) we decode: sharp's own default limit. */
+const MAX_INPUT_PIXELS = 0x3fff * 0x3fff;
+
+function messageOf(e: unknown): string {
+  return e instanceof Error ? e.message.split('\n')[0] : String(e);
+}
+
+/** Decodes encoded image bytes (JPEG, PNG, WebP, GIF first frame). `name` labels error messages. */
+export async function decodeImageBytes(bytes: Uint8Array, name?: string): Promise<NodeDecodedImage> {
+  checkEncodedImage(bytes, name);
+  let result: { data: Buffer; info: OutputInfo };
+  try {
+    result = await sharp(bytes, { failOn: 'truncated', ignoreIcc: true, limitInputPixels: MAX_INPUT_PIXELS })
+      .rotate()
+      .toColourspace('srgb')
+      .removeAlpha()
+      .raw({ depth: 'uchar' })
+      .toBuffer({ resolveWithObject: true });
+  } catch (e) {
+    const cause = messageOf(e);
+    if (/pixel limit/i.test(cause)) throw new ImageDecodeError('too-large', { name });
+    throw new ImageDecodeError('corrupt', { name, cause });
+  }
+  const { data, info } = result;
+  if (info.channels !== 3) {
+    throw new ImageDecodeError('corrupt', { name, cause: `decoder returned ${info.channels} channels` });
+  }
+  checkDecodedSize(info.width, info.height, name);
+  return {
+    data: new Uint8Array(data.buffer, data.byteOffset, data.byteLength),
+    width: info.width,
+    height: info.height,
+    channels: 3,
+  };
+}
+
+/** Reads and decodes an image file; errors carry the file's base name. */
+export async function decodeImageFile(path: string): Promise<NodeDecodedImage> {
+  const name = basename(path);
+  let bytes: Uint8Array;
+  try {
+    bytes = await readFile(path);
+  } catch (e) {
+    const code = (e as NodeJS.ErrnoException).code;
+    const cause = code === 'ENOENT' ? 'no such file' : code === 'EISDIR' ? 'is a directory' : messageOf(e);
+    throw new ImageDecodeError('unreadable', { name: path, cause });
+  }
+  return decodeImageBytes(bytes, name);
+}
