@@ -1,0 +1,241 @@
+/**
+ * The video-localization view: one frustum per frame (thumbnail textures), streamed in as results arrive, a
+ * trajectory line through the camera centres in frame order, keyframes highlighted (orange, larger), degenerate
+ * frames marked (red), one selected frame (yellow, larger), and picking: clicking a frustum selects that frame
+ * and calls onSelect(index). A click is a press and release that moved less than 5 px (orbit drags don't select).
+ * Until the user moves the view, every addFrame re-frames the whole trajectory. Renders on demand only.
+ *
+ * API
+ *   new TrajectoryScene(canvas: HTMLCanvasElement, options?: TrajectorySceneOptions)
+ *   .addFrame(frame: TrajectoryFrame): void     add, or replace the frame with the same index
+ *   .selectFrame(index: number | null): void    highlight one frame (kept if that frame arrives later)
+ *   .selectedIndex: number | null
+ *   .onSelect: ((index: number) => void) | null called on a click that hits a frustum
+ *   .frameAt(clientX, clientY): number | null   the frame under a viewport point (Raycaster), nearest first
+ *   .screenPositionOf(index): { x, y } | null   CSS px from the canvas's top-left of a frame's image-plane centre
+ *   .frameCount: number
+ *   .setFrustumScale(s: number): void           long side of each image plane in world units (default 0.1)
+ *   .clear(): void                              remove every frame (and the selection)
+ *   .resetView(): void
+ *   .requestRender() / .renderNow() / .resize() / .info() / .dispose()   as in PairScene
+ */
+import { BufferGeometry, Line, LineBasicMaterial, Raycaster, Vector2, Vector3, type Object3D } from 'three';
+import type { Mat4Rows } from '../geometry/mat4.ts';
+import { CameraFrustum, DEFAULT_FRUSTUM_COLOR, type FrustumImage } from './camera-frustum.ts';
+import { ViewerCore, type ViewerInfo, type ViewerOptions } from './viewer-core.ts';
+
+export interface TrajectoryFrame {
+  /** 0-based frame index; the trajectory line follows increasing index. */
+  index: number;
+  /** OpenCV camera-to-world (world = keyframe A), row-major. */
+  camToWorld: Mat4Rows;
+  /** A thumbnail is best: every frame holds its own texture. */
+  image?: FrustumImage | null;
+  /** width / height; default: the image's own size, else 4:3. */
+  aspect?: number;
+  degenerate?: boolean;
+  isKeyframe?: boolean;
+}
+
+export interface TrajectorySceneOptions extends ViewerOptions {
+  frustumScale?: number;
+  onSelect?: (index: number) => void;
+}
+
+export const TRAJECTORY_COLORS = { frame: DEFAULT_FRUSTUM_COLOR, keyframe: 0xff9f1a, degenerate: 0xff3b30, line: 0xe6e8ee } as const;
+const KEYFRAME_SIZE = 1.5;
+const CLICK_SLOP_PX = 5;
+
+interface FrameRecord {
+  frustum: CameraFrustum;
+  centre: Vector3;
+  isKeyframe: boolean;
+}
+
+export class TrajectoryScene {
+  onSelect: ((index: number) => void) | null;
+  private readonly core: ViewerCore;
+  private readonly frames = new Map<number, FrameRecord>();
+  private readonly byPickTarget = new Map<Object3D, number>();
+  private line: Line<BufferGeometry, LineBasicMaterial> | null = null;
+  private frustumScale: number;
+  private selected: number | null = null;
+  private autoFrame = true;
+  private pressedAt: [number, number] | null = null;
+  private readonly raycaster = new Raycaster();
+  private disposed = false;
+
+  constructor(canvas: HTMLCanvasElement, options: TrajectorySceneOptions = {}) {
+    this.frustumScale = options.frustumScale ?? 0.1;
+    this.onSelect = options.onSelect ?? null;
+    this.core = new ViewerCore(canvas, options);
+    this.core.onUserMove(() => {
+      this.autoFrame = false;
+    });
+    canvas.addEventListener('pointerdown', this.onPointerDown);
+    canvas.addEventListener('click', this.onClick);
+  }
+
+  get selectedIndex(): number | null {
+    return this.selected;
+  }
+
+  get frameCount(): number {
+    return this.frames.size;
+  }
+
+  addFrame(frame: TrajectoryFrame): void {
+    this.assertLive();
+    if (!Number.isInteger(frame.index) || frame.index < 0) throw new Error('frame index must be a non-negative integer');
+    const isKeyframe = frame.isKeyframe ?? false;
+    const frustum = new CameraFrustum({
+      image: frame.image,
+      aspect: frame.aspect,
+      scale: this.frustumScale * (isKeyframe ? KEYFRAME_SIZE : 1),
+      color: frame.degenerate ? TRAJECTORY_COLORS.degenerate : isKeyframe ? TRAJECTORY_COLORS.keyframe : TRAJECTORY_COLORS.frame,
+      highlighted: this.selected === frame.index,
+      showAxes: isKeyframe,
+    });
+    try {
+      frustum.setCamToWorld(frame.camToWorld);
+    } catch (err) {
+      frustum.dispose();
+      throw err;
+    }
+    this.removeFrame(frame.index);
+    const centre = new Vector3().setFromMatrixPosition(frustum.object.matrix);
+    this.frames.set(frame.index, { frustum, centre, isKeyframe });
+    this.byPickTarget.set(frustum.pickTarget, frame.index);
+    this.core.content.add(frustum.object);
+    this.rebuildLine();
+    if (this.autoFrame) this.core.resetView();
+    else this.core.requestRender();
+  }
+
+  selectFrame(index: number | null): void {
+    this.assertLive();
+    if (index === this.selected) return;
+    if (this.selected !== null) this.frames.get(this.selected)?.frustum.setHighlighted(false);
+    this.selected = index;
+    if (index !== null) this.frames.get(index)?.frustum.setHighlighted(true);
+    this.core.requestRender();
+  }
+
+  frameAt(clientX: number, clientY: number): number | null {
+    if (this.disposed || this.frames.size === 0) return null;
+    const rect = this.core.canvas.getBoundingClientRect();
+    if (rect.width === 0 || rect.height === 0) return null;
+    const ndc = new Vector2(((clientX - rect.left) / rect.width) * 2 - 1, -(((clientY - rect.top) / rect.height) * 2 - 1));
+    this.core.camera.updateMatrixWorld();
+    this.core.content.updateMatrixWorld(true);
+    this.raycaster.setFromCamera(ndc, this.core.camera);
+    const hits = this.raycaster.intersectObjects([...this.byPickTarget.keys()], false);
+    for (const h of hits) {
+      const index = this.byPickTarget.get(h.object);
+      if (index !== undefined) return index;
+    }
+    return null;
+  }
+
+  screenPositionOf(index: number): { x: number; y: number } | null {
+    const rec = this.frames.get(index);
+    if (!rec || this.disposed) return null;
+    this.core.camera.updateMatrixWorld();
+    const p = rec.frustum.imagePlaneCenter().project(this.core.camera);
+    if (p.z < -1 || p.z > 1) return null;
+    const w = this.core.canvas.clientWidth;
+    const h = this.core.canvas.clientHeight;
+    return { x: ((p.x + 1) / 2) * w, y: ((1 - p.y) / 2) * h };
+  }
+
+  setFrustumScale(scale: number): void {
+    this.assertLive();
+    if (!(scale > 0 && Number.isFinite(scale))) throw new Error('frustum scale must be a positive number');
+    this.frustumScale = scale;
+    for (const r of this.frames.values()) r.frustum.setScale(scale * (r.isKeyframe ? KEYFRAME_SIZE : 1));
+    this.core.requestRender();
+  }
+
+  clear(): void {
+    this.assertLive();
+    for (const index of [...this.frames.keys()]) this.removeFrame(index);
+    this.selected = null;
+    this.rebuildLine();
+    this.autoFrame = true;
+    this.core.resetView();
+  }
+
+  resetView(): void {
+    this.autoFrame = true;
+    this.core.resetView();
+  }
+
+  requestRender(): void {
+    this.core.requestRender();
+  }
+
+  renderNow(): void {
+    this.core.renderNow();
+  }
+
+  resize(): void {
+    this.core.resize();
+  }
+
+  info(): ViewerInfo {
+    return this.core.info();
+  }
+
+  dispose(): void {
+    if (this.disposed) return;
+    this.core.canvas.removeEventListener('pointerdown', this.onPointerDown);
+    this.core.canvas.removeEventListener('click', this.onClick);
+    for (const index of [...this.frames.keys()]) this.removeFrame(index);
+    this.disposeLine();
+    this.disposed = true;
+    this.onSelect = null;
+    this.core.dispose();
+  }
+
+  private removeFrame(index: number): void {
+    const rec = this.frames.get(index);
+    if (!rec) return;
+    this.byPickTarget.delete(rec.frustum.pickTarget);
+    rec.frustum.dispose();
+    this.frames.delete(index);
+  }
+
+  private rebuildLine(): void {
+    this.disposeLine();
+    if (this.frames.size < 2) return;
+    const points = [...this.frames.entries()].sort((a, b) => a[0] - b[0]).map(([, r]) => r.centre);
+    this.line = new Line(new BufferGeometry().setFromPoints(points), new LineBasicMaterial({ color: TRAJECTORY_COLORS.line }));
+    this.core.content.add(this.line);
+  }
+
+  private disposeLine(): void {
+    if (!this.line) return;
+    this.line.removeFromParent();
+    this.line.geometry.dispose();
+    this.line.material.dispose();
+    this.line = null;
+  }
+
+  private readonly onPointerDown = (e: PointerEvent): void => {
+    this.pressedAt = e.button === 0 ? [e.clientX, e.clientY] : null;
+  };
+
+  private readonly onClick = (e: MouseEvent): void => {
+    const start = this.pressedAt;
+    this.pressedAt = null;
+    if (!start || Math.hypot(e.clientX - start[0], e.clientY - start[1]) > CLICK_SLOP_PX) return;
+    const index = this.frameAt(e.clientX, e.clientY);
+    if (index === null) return;
+    this.selectFrame(index);
+    this.onSelect?.(index);
+  };
+
+  private assertLive(): void {
+    if (this.disposed) throw new Error('TrajectoryScene was disposed');
+  }
+}
