@@ -1,0 +1,93 @@
+import { readFileSync } from 'node:fs';
+import { parseArgs } from 'node:util';
+import { isMat4Rows, translationOf, type Mat4Rows } from '../../src/geometry/mat4.ts';
+import { averageMotion, DEGENERATE_CONDITIONING } from '../../src/geometry/motion-averaging.ts';
+import { summarizePose } from '../../src/geometry/pose-summary.ts';
+import { CliError, writeJson, type CliCommand } from '../cli-support.ts';
+
+const usage = `reloc3r average INPUT.json [--json]
+
+Absolute pose of a query from database poses and relative poses (Reloc3r motion averaging).
+
+INPUT.json: {"dbCamToWorld": [4x4, ...], "T_dbFromQuery": [4x4, ...]}
+  dbCamToWorld[i]   camera-to-world of database view i (row-major 4x4, OpenCV axes)
+  T_dbFromQuery[i]  the network's view-2 head output with view 1 = database i, view 2 = query
+                    (maps query-camera coordinates into database-camera i; translation scale is ignored)
+
+Output: the query's camToWorld, whether the camera centre is degenerate (collinear or parallel rays),
+and the conditioning of the ray intersection (s_min/s_max; degenerate below ${DEGENERATE_CONDITIONING.toFixed(4)}).
+  --json   print exactly one JSON object {"camToWorld", "degenerate", "conditioning"} on stdout`;
+
+function matrices(doc: Record<string, unknown>, key: string): Mat4Rows[] {
+  const v = doc[key];
+  if (!Array.isArray(v)) throw new CliError(`"${key}" must be an array of 4x4 matrices`);
+  v.forEach((m: unknown, i: number) => {
+    if (!isMat4Rows(m)) throw new CliError(`"${key}"[${i}] is not a 4x4 array of finite numbers`);
+  });
+  return v as Mat4Rows[];
+}
+
+/** Reads and checks the input file; every problem becomes a one-line CliError. */
+function readInput(path: string): { dbCamToWorld: Mat4Rows[]; T_dbFromQuery: Mat4Rows[] } {
+  let text: string;
+  try {
+    text = readFileSync(path, 'utf8');
+  } catch (e) {
+    const code = (e as NodeJS.ErrnoException).code;
+    throw new CliError(code === 'ENOENT' ? `no such file: ${path}` : `cannot read ${path} (${code ?? String(e)})`);
+  }
+  let doc: unknown;
+  try {
+    doc = JSON.parse(text);
+  } catch (e) {
+    throw new CliError(`${path} is not valid JSON (${e instanceof Error ? e.message : String(e)})`);
+  }
+  if (typeof doc !== 'object' || doc === null || Array.isArray(doc)) {
+    throw new CliError(`${path} must hold a JSON object with "dbCamToWorld" and "T_dbFromQuery"`);
+  }
+  const d = doc as Record<string, unknown>;
+  const dbCamToWorld = matrices(d, 'dbCamToWorld');
+  const T_dbFromQuery = matrices(d, 'T_dbFromQuery');
+  if (dbCamToWorld.length !== T_dbFromQuery.length) {
+    throw new CliError(`"dbCamToWorld" has ${dbCamToWorld.length} poses but "T_dbFromQuery" has ${T_dbFromQuery.length}`);
+  }
+  if (dbCamToWorld.length === 0) throw new CliError('no database views (the arrays are empty)');
+  return { dbCamToWorld, T_dbFromQuery };
+}
+
+const fmt = (x: number): string => x.toFixed(6).padStart(12);
+
+export const command: CliCommand = {
+  name: 'average',
+  summary: 'motion averaging: query camToWorld from database poses + relative poses (JSON in)',
+  usage,
+  async run(argv) {
+    let parsed;
+    try {
+      parsed = parseArgs({ args: argv, options: { json: { type: 'boolean', default: false } }, allowPositionals: true, strict: true });
+    } catch (e) {
+      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r average --help)`, 2);
+    }
+    const { positionals, values } = parsed;
+    if (positionals.length !== 1) throw new CliError('expected exactly one INPUT.json (see reloc3r average --help)', 2);
+    const { dbCamToWorld, T_dbFromQuery } = readInput(positionals[0]);
+    const result = averageMotion(dbCamToWorld, T_dbFromQuery);
+    if (values.json) {
+      writeJson({ camToWorld: result.camToWorld, degenerate: result.degenerate, conditioning: result.conditioning });
+      return 0;
+    }
+    const s = summarizePose(result.camToWorld);
+    const c = translationOf(result.camToWorld);
+    const lines = [
+      `query camToWorld from ${dbCamToWorld.length} database view(s) (row-major, OpenCV axes):`,
+      ...result.camToWorld.map((row) => `  ${row.map(fmt).join(' ')}`),
+      `camera centre: ${c.map((x) => x.toFixed(6)).join(' ')}`,
+      `rotation: ${s.rotationDeg.toFixed(3)} deg about [${s.axis.map((x) => x.toFixed(4)).join(', ')}]`,
+      `conditioning: ${result.conditioning.toPrecision(3)} (largest ray angle ${result.maxRayAngleDeg.toFixed(2)} deg)` +
+        (result.degenerate ? ' -> DEGENERATE: rays nearly parallel or collinear, the centre is unreliable' : ' -> ok'),
+    ];
+    if (!result.signConsistent) lines.push('note: candidate quaternions differ in sign; the element-wise median (as the reference) may be off');
+    process.stdout.write(`${lines.join('\n')}\n`);
+    return 0;
+  },
+};
