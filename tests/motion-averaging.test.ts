@@ -127,6 +127,20 @@ describe('real GT: GT relative poses with randomly rescaled translations recover
     console.log(`Strecha: ${plans.length} queries, max err ${worst.toExponential(2)}, ${flagged} flagged`);
   });
 
+  it('TUM near-linear motion: query 2 from frames 1 and 3 (rays cross at ~2°) is flagged, frame 4 from 3 and 5 (~50°) is not', () => {
+    const c2w = loadGt('tum_fr3_long_office').views.map(camToWorldOf);
+    const run = (q: number, db: number[]) => averageMotion(db.map((i) => c2w[i]), db.map((i) => multiply4(invertRigid(c2w[i]), c2w[q])));
+    const linear = run(2, [1, 3]);
+    expect(linear.degenerate).toBe(true);
+    expect(linear.maxRayAngleDeg).toBeGreaterThan(1);
+    expect(linear.maxRayAngleDeg).toBeLessThan(3);
+    // exact relative poses still intersect exactly; the flag is about sensitivity to noise
+    expect(maxAbsDiff(linear.camToWorld, c2w[2])).toBeLessThan(1e-9);
+    const wide = run(4, [3, 5]);
+    expect(wide.degenerate).toBe(false);
+    expect(wide.maxRayAngleDeg).toBeGreaterThan(40);
+  });
+
   it('the check is sensitive to the direction: feeding T_queryFromDb (the inverse) does not recover the pose', () => {
     const gt = loadGt('strecha_fountain_p11');
     const c2w = gt.views.map(camToWorldOf);
