@@ -28,6 +28,16 @@ export function ropeInvFreq(headDim: number, base: number): Float32Array {
   return out;
 }
 
+/** (row, col) of every token, row-major (token index = row·cols + col), flattened [N, 2]. */
+export function gridPositions(rows: number, cols: number): Int32Array {
+  const out = new Int32Array(rows * cols * 2);
+  for (let t = 0; t < rows * cols; t++) {
+    out[2 * t] = Math.floor(t / cols);
+    out[2 * t + 1] = t % cols;
+  }
+  return out;
+}
+
 export function ropeTables(rows: number, cols: number, headDim: number, base: number): RopeTables {
   if (headDim % 4 !== 0) throw new Error(`RoPE 2D needs head_dim divisible by 4, got ${headDim}`);
   const n = rows * cols;
@@ -36,8 +46,9 @@ export function ropeTables(rows: number, cols: number, headDim: number, base: nu
   const invFreq = ropeInvFreq(headDim, base);
   const cos = new Float32Array(n * headDim);
   const sin = new Float32Array(n * headDim);
+  const positions = gridPositions(rows, cols);
   for (let t = 0; t < n; t++) {
-    const pos = [Math.floor(t / cols), t % cols]; // (row, col)
+    const pos = [positions[2 * t], positions[2 * t + 1]]; // (row, col)
     for (let j = 0; j < headDim; j++) {
       const axis = j < half ? 0 : 1;
       const i = j % half;

@@ -1,0 +1,149 @@
+/**
+ * Structure of the encoder and decoder graphs (src/model/graph/): weights are external initializers named by
+ * their official keys, pointing straight into the checkpoint, and are consumed as stored (no load-time copies).
+ */
+import onnxProto from 'onnx-proto';
+import { beforeAll, describe, expect, it } from 'vitest';
+import { type Checkpoint, type CheckpointTensor, type WeightDtype, expectedTensorShapes, readCheckpoint } from '../src/model/checkpoint.ts';
+import { DEFAULT_RELOC3R_CONFIG, type Reloc3rConfig } from '../src/model/config.ts';
+import { buildDecoderGraph } from '../src/model/graph/decoder.ts';
+import { type BuiltGraph, buildEncoderGraph } from '../src/model/graph/encoder.ts';
+import { planWeightLayout } from '../src/model/graph/weights.ts';
+import type { SafetensorsHeader } from '../src/model/safetensors.ts';
+import { smallModelFiles } from './support/small-model.ts';
+
+const { onnx } = onnxProto;
+
+/** The decoded ModelProto as plain data (protobufjs toObject with defaults and numeric longs). */
+interface Model {
+  graph: {
+    node: { opType: string; input: string[]; attribute: { name: string; i: number }[] }[];
+    initializer: { name: string; dims: number[]; dataType: number; dataLocation: number; externalData: { key: string; value: string }[] }[];
+    input: ValueInfo[];
+    output: ValueInfo[];
+  };
+}
+interface ValueInfo {
+  name: string;
+  type: { tensorType: { shape: { dim: { dimValue: number; dimParam: string }[] } } };
+}
+const decode = (bytes: Uint8Array): Model =>
+  onnx.ModelProto.toObject(onnx.ModelProto.decode(bytes), { longs: Number, defaults: true }) as Model;
+
+/** Ops the portable (plain-attention) graphs may use: all exist on CPU, WASM, JSEP and native WebGPU. */
+const PORTABLE_OPS = new Set([
+  'Add', 'Cast', 'Conv', 'Gather', 'Gelu', 'Gemm', 'Identity', 'LayerNormalization', 'MatMul', 'Mul',
+  'ReduceMean', 'Relu', 'Reshape', 'Softmax', 'Split', 'Transpose',
+]);
+
+/** Where a weight may be consumed as stored, by input slot. */
+const WEIGHT_SLOTS: Record<string, number[]> = { Gemm: [1, 2], Conv: [1, 2], LayerNormalization: [1, 2] };
+
+function consumers(model: Model, name: string) {
+  return model.graph.node.flatMap((n) => n.input.map((inp, slot) => ({ n, slot, inp })).filter((x) => x.inp === name));
+}
+
+/** A synthetic checkpoint of the given config (header only, as if read from a file), tensors in reverse key order. */
+function syntheticCheckpoint(config: Reloc3rConfig, dtype: WeightDtype): Checkpoint {
+  const size = dtype === 'F32' ? 4 : 2;
+  const tensors = new Map<string, CheckpointTensor>();
+  let at = 4096;
+  for (const [key, shape] of [...expectedTensorShapes(config)].reverse()) {
+    const n = shape.reduce((a, b) => a * b, 1) * size;
+    tensors.set(key, { key, dtype, shape, fileRange: [at, at + n] });
+    at += n;
+  }
+  return { tensors, dtypes: [dtype] };
+}
+
+function build(config: Reloc3rConfig, checkpoint: Checkpoint, which: 'encoder' | 'decoder'): { built: BuiltGraph; model: Model } {
+  const opts = { computeType: 'float32' as const, layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, 'whole-file', 'model.safetensors') };
+  const built = which === 'encoder' ? buildEncoderGraph(config, checkpoint, opts) : buildDecoderGraph(config, checkpoint, opts);
+  return { built, model: decode(built.model) };
+}
+
+describe('graphs of the golden small model', () => {
+  let config: Reloc3rConfig;
+  let header: SafetensorsHeader;
+  let checkpoint: Checkpoint;
+  beforeAll(async () => {
+    const files = await smallModelFiles();
+    config = files.config;
+    ({ header, checkpoint } = readCheckpoint(files.bytes, config));
+  });
+
+  it.each(['encoder', 'decoder'] as const)('%s: every weight is external at dataStart + data_offsets[0], used as stored', (which) => {
+    const { built, model } = build(config, checkpoint, which);
+    const inits = model.graph.initializer.filter((t) => t.dataLocation === onnx.TensorProto.DataLocation.EXTERNAL);
+    expect(inits.map((t) => t.name).sort()).toEqual([...built.keys].sort());
+    for (const t of inits) {
+      const h = header.tensors.get(t.name)!;
+      const ext = Object.fromEntries(t.externalData.map((e) => [e.key, e.value]));
+      expect(ext).toEqual({
+        location: 'model.safetensors',
+        offset: String(header.dataStart + h.dataOffsets[0]),
+        length: String(h.dataOffsets[1] - h.dataOffsets[0]),
+      });
+      expect(t.dims).toEqual(h.shape);
+      expect(t.dataType).toBe(onnx.TensorProto.DataType.FLOAT);
+      for (const { n, slot } of consumers(model, t.name)) {
+        expect(WEIGHT_SLOTS[n.opType] ?? [], `${t.name} feeds ${n.opType}[${slot}]`).toContain(slot);
+      }
+    }
+    // Embedded constants are only shapes, indices and the attention scale: the graph holds no weights.
+    const embedded = model.graph.initializer.filter((t) => t.dataLocation !== onnx.TensorProto.DataLocation.EXTERNAL);
+    expect(embedded.every((t) => t.dims.reduce((a, b) => a * b, 1) <= 64)).toBe(true);
+    expect(model.graph.node.every((n) => PORTABLE_OPS.has(n.opType))).toBe(true);
+  });
+
+  it('encoder: all checkpoint keys of patch_embed, enc_*, decoder_embed; decoder: the rest; each key once', () => {
+    const enc = build(config, checkpoint, 'encoder').built.keys;
+    const dec = build(config, checkpoint, 'decoder').built.keys;
+    expect(enc.every((k) => /^(patch_embed|enc_blocks|enc_norm|decoder_embed)\./.test(k))).toBe(true);
+    expect(dec.every((k) => /^(dec_blocks|dec_norm|pose_head)\./.test(k))).toBe(true);
+    expect([...enc, ...dec].sort()).toEqual([...checkpoint.tensors.keys()].sort());
+  });
+
+  it('declares dynamic token dims: one session serves every resolution', () => {
+    const dims = (m: Model, io: 'input' | 'output') =>
+      Object.fromEntries(m.graph[io].map((v) => [v.name, v.type.tensorType.shape.dim.map((d) => d.dimParam || d.dimValue)]));
+    expect(dims(build(config, checkpoint, 'encoder').model, 'input')).toEqual({
+      image: [1, 3, 'height', 'width'],
+      rope_cos: ['num_tokens', 32],
+      rope_sin: ['num_tokens', 32],
+    });
+    const dec = build(config, checkpoint, 'decoder').model;
+    expect(dims(dec, 'input')).toEqual({
+      tokens1: [1, 'num_tokens1', 96],
+      rope_cos1: ['num_tokens1', 24],
+      rope_sin1: ['num_tokens1', 24],
+      tokens2: [1, 'num_tokens2', 96],
+      rope_cos2: ['num_tokens2', 24],
+      rope_sin2: ['num_tokens2', 24],
+    });
+    expect(dims(dec, 'output')).toEqual({ rot9_1: [1, 9], t_1: [1, 3], rot9_2: [1, 9], t_2: [1, 3] });
+  });
+});
+
+describe('graphs of the full-size architecture (built from a header alone)', () => {
+  it.each(['F32', 'F16', 'BF16'] as const)('%s: builds both graphs; half-precision weights get exactly one Cast each', (dtype) => {
+    const config = { ...DEFAULT_RELOC3R_CONFIG };
+    const ck = syntheticCheckpoint(config, dtype);
+    for (const which of ['encoder', 'decoder'] as const) {
+      const { built, model } = build(config, ck, which);
+      expect(built.model.byteLength).toBeLessThan(2_000_000); // graph only; 1.7 GB of weights stay in the file
+      for (const key of built.keys) {
+        const uses = consumers(model, key);
+        if (dtype === 'F32') {
+          expect(uses.every(({ n }) => n.opType in WEIGHT_SLOTS)).toBe(true);
+        } else {
+          expect(uses.map(({ n }) => n.opType)).toEqual(['Cast']);
+          expect(uses[0].n.attribute[0].i).toBe(onnx.TensorProto.DataType.FLOAT);
+        }
+      }
+    }
+    const enc = build(config, ck, 'encoder').built.keys.length;
+    const dec = build(config, ck, 'decoder').built.keys.length;
+    expect(enc + dec).toBe(606);
+  });
+});
