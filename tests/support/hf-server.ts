@@ -212,7 +212,13 @@ export async function start(options: HfServerOptions = {}): Promise<HfServer> {
         const ok = res.write(bytes.subarray(pos, next));
         rec.bytesSent += next - pos;
         pos = next;
-        if (!ok) await new Promise<void>((r) => { res.once('drain', r); res.once('close', r); });
+        if (!ok) {
+          await new Promise<void>((r) => {
+            const done = (): void => { res.off('drain', done); res.off('close', done); r(); };
+            res.on('drain', done);
+            res.on('close', done);
+          });
+        }
       }
       if (pos >= dropAt && pos < stop) {
         rec.dropped = true;
