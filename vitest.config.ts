@@ -2,6 +2,7 @@ import { defineConfig } from 'vitest/config';
 import { playwright } from '@vitest/browser-playwright';
 import { resolve } from 'node:path';
 import { isolationHeaders } from './vite.config';
+import { makeOrientedJpeg, makeTranslucentPng, nodePreprocessPixels } from './tests/browser/support/preprocess-commands.ts';
 
 /** ../shared (golden data, real data sets) as the browser sees it through Vite's /@fs/ route. */
 const sharedDir = resolve(import.meta.dirname, '../shared');
@@ -38,6 +39,7 @@ export default defineConfig({
             api: { host: '127.0.0.1' },
             provider: playwright({ launchOptions: { executablePath: '/usr/bin/chromium', args: chromiumArgs } }),
             instances: [{ browser: 'chromium' }],
+            commands: { nodePreprocessPixels, makeOrientedJpeg, makeTranslucentPng },
           },
         },
       },

@@ -25,7 +25,10 @@ export interface ImageErrorDetails {
   width?: number;
   height?: number;
   mode?: number;
-  /** Low-level cause (decoder text), appended for 'corrupt' and 'unreadable'. */
+  /**
+   * Low-level cause (decoder text). Shown only for 'unreadable'; kept out of the 'corrupt' message because each
+   * platform's decoder words it differently, and both platforms must say the same thing.
+   */
   cause?: string;
 }
 
@@ -43,7 +46,7 @@ function describe(code: ImageErrorCode, d: ImageErrorDetails): string {
     case 'truncated':
       return 'the image file is truncated (incomplete download or copy?)';
     case 'corrupt':
-      return `the image data is corrupt and could not be decoded${d.cause ? ` (${d.cause})` : ''}`;
+      return 'the image data is corrupt and could not be decoded';
     case 'too-small':
       return `image is ${size}; both sides must be at least ${MIN_IMAGE_SIDE} px`;
     case 'too-large':
