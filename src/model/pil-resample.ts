@@ -121,35 +121,54 @@ function horizontalPass(src: Pixels8, outWidth: number, row0: number, rows: numb
       const kBase = x * ksize;
       const n = count[x];
       const pBase = rowBase + first[x] * ch;
+      const o = outBase + x * ch;
+      if (ch === 3) {
+        let s0 = HALF;
+        let s1 = HALF;
+        let s2 = HALF;
+        for (let j = 0, p = pBase; j < n; j++, p += 3) {
+          const k = weights[kBase + j];
+          s0 += data[p] * k;
+          s1 += data[p + 1] * k;
+          s2 += data[p + 2] * k;
+        }
+        out[o] = clip8(s0);
+        out[o + 1] = clip8(s1);
+        out[o + 2] = clip8(s2);
+        continue;
+      }
       for (let b = 0; b < ch; b++) {
         let ss = HALF;
         for (let j = 0, p = pBase + b; j < n; j++, p += ch) ss += data[p] * weights[kBase + j];
-        out[outBase + x * ch + b] = clip8(ss);
+        out[o + b] = clip8(ss);
       }
     }
   }
   return { data: out, width: outWidth, height: rows, channels: ch };
 }
 
-/** Vertical pass: output row y reads rows first[y] - rowOffset ... of `src`. */
+/** Vertical pass: output row y reads rows first[y] - rowOffset ... of `src`. Sums are exact integers. */
 function verticalPass(src: Pixels8, outHeight: number, rowOffset: number, c: AxisCoefficients): Pixels8 {
-  const ch = src.channels;
-  const rowLen = src.width * ch;
+  const rowLen = src.width * src.channels;
   const out = new Uint8Array(rowLen * outHeight);
+  const acc = new Float64Array(rowLen);
   const { ksize, first, count, weights } = c;
   const data = src.data;
   for (let y = 0; y < outHeight; y++) {
     const kBase = y * ksize;
     const n = count[y];
     const inBase = (first[y] - rowOffset) * rowLen;
-    const outBase = y * rowLen;
-    for (let i = 0; i < rowLen; i++) {
-      let ss = HALF;
-      for (let j = 0, p = inBase + i; j < n; j++, p += rowLen) ss += data[p] * weights[kBase + j];
-      out[outBase + i] = clip8(ss);
+    acc.fill(HALF);
+    // Row by row (sequential memory); the same integer sum as PIL's per-pixel loop, exact in doubles.
+    for (let j = 0; j < n; j++) {
+      const k = weights[kBase + j];
+      const rowStart = inBase + j * rowLen;
+      for (let i = 0; i < rowLen; i++) acc[i] += data[rowStart + i] * k;
     }
+    const outBase = y * rowLen;
+    for (let i = 0; i < rowLen; i++) out[outBase + i] = clip8(acc[i]);
   }
-  return { data: out, width: src.width, height: outHeight, channels: ch };
+  return { data: out, width: src.width, height: outHeight, channels: src.channels };
 }
 
 function copyPixels(src: Pixels8): Pixels8 {

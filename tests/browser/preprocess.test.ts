@@ -94,6 +94,23 @@ describe('browser preprocessing vs the reference golden tensors', () => {
   });
 });
 
+describe('browser preprocessing in a Worker', () => {
+  it('decodes and preprocesses with OffscreenCanvas off the main thread', async () => {
+    const worker = new Worker(new URL('./support/preprocess-worker.ts', import.meta.url), { type: 'module' });
+    type Reply = { ok: true; height: number; width: number; tensor: Float32Array } | { ok: false; message: string };
+    const reply = await new Promise<Reply>((resolve, reject) => {
+      worker.onmessage = (e: MessageEvent<Reply>) => resolve(e.data);
+      worker.onerror = (e) => reject(new Error(e.message));
+      worker.postMessage({ url: sharedUrl(`${GOLDEN}/images/view1_portrait.png`), mode: 512 });
+    });
+    worker.terminate();
+    if (!reply.ok) throw new Error(reply.message);
+    expect([reply.height, reply.width]).toEqual([512, 384]);
+    const golden = parseF32Npy(await fetchShared(`${GOLDEN}/case-portrait-384x512/img1.npy`));
+    expect(levelStats(reply.tensor, golden.data, LEVEL).max).toBeLessThanOrEqual(1 + 1e-4);
+  });
+});
+
 describe('browser and Node give the same preprocessing on real JPEGs', () => {
   const jpegs = ['scene0711_00_frame-001680.jpg', 'scene0713_00_frame-001320.jpg', 'scene0758_00_frame-000165.jpg'];
   it.each(jpegs.flatMap((f) => [[f, 512], [f, 224]] as [string, PreprocessMode][]))('%s at %i', async (file, mode) => {

@@ -1,0 +1,14 @@
+/// <reference lib="webworker" />
+/** Test worker: decodes and preprocesses an image URL inside a dedicated Worker, posts the tensor back. */
+import { decodeImageBlob } from '../../../src/model/image-decode-browser.ts';
+import { preprocessImage, type PreprocessMode } from '../../../src/model/preprocess.ts';
+
+self.onmessage = async (event: MessageEvent<{ url: string; mode: PreprocessMode }>) => {
+  try {
+    const blob = await (await fetch(event.data.url)).blob();
+    const out = preprocessImage(await decodeImageBlob(blob, 'worker-input'), event.data.mode);
+    self.postMessage({ ok: true, height: out.height, width: out.width, tensor: out.tensor }, [out.tensor.buffer]);
+  } catch (e) {
+    self.postMessage({ ok: false, message: e instanceof Error ? e.message : String(e) });
+  }
+};
