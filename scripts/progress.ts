@@ -1,0 +1,15 @@
+import type { DownloadProgress } from '../src/model/weights/download.ts';
+
+const MB = 1024 * 1024;
+
+/** A download progress line on stderr (bytes, %, speed, ETA), redrawn in place on a terminal. */
+export function progressPrinter(stream: NodeJS.WriteStream = process.stderr): (p: DownloadProgress & { file: string }) => void {
+  return (p) => {
+    const pct = p.percent === null ? '' : ` ${p.percent.toFixed(1)}%`;
+    const total = p.total === null ? '' : ` / ${(p.total / MB).toFixed(1)} MB`;
+    const eta = p.etaSeconds === null ? '' : `, ETA ${Math.ceil(p.etaSeconds)} s`;
+    const line = `downloading ${p.file}: ${(p.loaded / MB).toFixed(1)} MB${total}${pct}, ${(p.bytesPerSecond / MB).toFixed(1)} MB/s${eta}`;
+    if (stream.isTTY) stream.write(`\r${line}${p.done ? '\n' : ''}`);
+    else if (p.done || p.attempt > 1) stream.write(`${line}\n`);
+  };
+}
