@@ -33,6 +33,8 @@ export default defineConfig({
           name: 'browser',
           include: ['tests/browser/**/*.test.ts'],
           provide: { sharedUrl: `/@fs${sharedDir}` },
+          // Local Hugging Face stand-in for the weights download/cache tests (inject('hfServerUrl')).
+          globalSetup: ['tests/support/hf-server-setup.ts'],
           browser: {
             enabled: true,
             headless: true,
