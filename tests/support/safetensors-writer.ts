@@ -114,3 +114,27 @@ export function fromF16(h: Uint16Array): Float32Array {
 }
 
 export const bytesOf = (a: Float32Array | Uint16Array): Uint8Array => new Uint8Array(a.buffer, a.byteOffset, a.byteLength);
+
+/**
+ * A seeded random F32 checkpoint for `shapes` (uniform weights scaled by 1/sqrt(fan-in), norms near 1),
+ * tensors written in the given key order.
+ */
+export function randomCheckpoint(shapes: Map<string, number[]>, seed = 1): Uint8Array {
+  let state = seed >>> 0;
+  const rand = () => {
+    state = (Math.imul(state, 1664525) + 1013904223) >>> 0;
+    return state / 2 ** 32 - 0.5;
+  };
+  const entries: TensorEntry[] = [...shapes].map(([name, shape]) => {
+    const n = shape.reduce((a, b) => a * b, 1);
+    const isNorm = /norm/.test(name);
+    const fanIn = shape.length > 1 ? shape.slice(1).reduce((a, b) => a * b, 1) : 1;
+    const v = new Float32Array(n);
+    for (let i = 0; i < n; i++) {
+      if (isNorm) v[i] = name.endsWith('.weight') ? 1 + 0.2 * rand() : 0.1 * rand();
+      else v[i] = shape.length > 1 ? (2 * rand()) / Math.sqrt(fanIn) : 0.1 * rand();
+    }
+    return { name, dtype: 'F32', shape, bytes: bytesOf(v) };
+  });
+  return writeSafetensors(entries);
+}

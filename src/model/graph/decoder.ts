@@ -31,6 +31,9 @@ function decoderBlock(net: NetBuilder, config: Reloc3rConfig, i: number, x: stri
   return net.add(c, net.mlp(net.layerNorm(c, `${b}.norm3`), `${b}.mlp`));
 }
 
+/** Every Conv attribute spelled out: JSEP's Conv fails ('dilations should be 2D') when they are inferred. */
+const CONV_1X1 = { kernel_shape: [1, 1], strides: [1, 1], dilations: [1, 1], pads: [0, 0, 0, 0] };
+
 /** PoseHead (reference §1.7) on [N, dec_dim] -> { rot9 [1, 9], t [1, 3] }. */
 function poseHead(net: NetBuilder, config: Reloc3rConfig, x: string): { rot9: string; t: string } {
   const g = net.g;
@@ -43,7 +46,7 @@ function poseHead(net: NetBuilder, config: Reloc3rConfig, x: string): { rot9: st
     let h = inp;
     for (let c = 1; c <= 3; c++) {
       const name = `pose_head.res_conv.${r}.res_conv${c}`;
-      h = net.scope(name, () => g.node('Relu', [g.node('Conv', [h, net.w(`${name}.weight`), net.w(`${name}.bias`)])]));
+      h = net.scope(name, () => g.node('Relu', [g.node('Conv', [h, net.w(`${name}.weight`), net.w(`${name}.bias`)], CONV_1X1)]));
     }
     f = net.add(inp, h); // the last ReLU comes before the residual add
   }

@@ -48,6 +48,8 @@ export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint,
     const conv = g.node('Conv', [image, net.w('patch_embed.proj.weight'), net.w('patch_embed.proj.bias')], {
       kernel_shape: [p, p],
       strides: [p, p],
+      dilations: [1, 1], // spelled out for JSEP (see decoder.ts)
+      pads: [0, 0, 0, 0],
     }); // [1, E, H/p, W/p]
     const flat = g.node('Reshape', [conv, g.int64s([e, -1])]); // [E, N], tokens row-major
     return g.node('Transpose', [flat], { perm: [1, 0] }); // [N, E]
