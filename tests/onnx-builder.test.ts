@@ -25,17 +25,23 @@ describe('OnnxGraphBuilder', () => {
     g.output(y, 'y', ElemType.FLOAT, ['n', 2]);
     const bytes = g.toModelBytes();
 
-    const decoded = onnx.ModelProto.decode(bytes);
-    expect(Number(decoded.opsetImport[0].version)).toBe(20);
-    const init = decoded.graph!.initializer.find((t) => t.name === 'fc.weight')!;
-    expect(init.dataLocation).toBe(onnx.TensorProto.DataLocation.EXTERNAL);
-    expect(init.externalData.map((e) => [e.key, e.value])).toEqual([
+    const decoded = onnx.ModelProto.toObject(onnx.ModelProto.decode(bytes), { longs: Number, defaults: true }) as {
+      opsetImport: { version: number }[];
+      graph: {
+        initializer: { name: string; dataLocation: number; externalData: { key: string; value: string }[] }[];
+        node: { opType: string; attribute: { name: string; f: number }[] }[];
+      };
+    };
+    expect(decoded.opsetImport[0].version).toBe(20);
+    const init = decoded.graph.initializer.find((t) => t.name === 'fc.weight');
+    expect(init?.dataLocation).toBe(onnx.TensorProto.DataLocation.EXTERNAL);
+    expect(init?.externalData.map((e) => [e.key, e.value])).toEqual([
       ['location', 'w.bin'],
       ['offset', String(dataStart + 3)],
       ['length', '24'],
     ]);
-    const gemm = decoded.graph!.node.find((n) => n.opType === 'Gemm')!;
-    expect(gemm.attribute.find((a) => a.name === 'alpha')!.f).toBe(2);
+    const gemm = decoded.graph.node.find((n) => n.opType === 'Gemm');
+    expect(gemm?.attribute.find((a) => a.name === 'alpha')?.f).toBe(2);
 
     const session = await ort.InferenceSession.create(bytes, { externalData: [{ path: 'w.bin', data: file }] });
     const out = await session.run({ x: new ort.Tensor('float32', Float32Array.from([1, 0, 0, 0, 1, 1]), [2, 3]) });
