@@ -3,6 +3,7 @@ import { playwright } from '@vitest/browser-playwright';
 import { resolve } from 'node:path';
 import { isolationHeaders } from './vite.config';
 import { makeOrientedJpeg, makeTranslucentPng, nodePreprocessPixels } from './tests/browser/support/preprocess-commands.ts';
+import { ffmpegFrames } from './tests/browser/support/video-commands.ts';
 
 /** ../shared (golden data, real data sets) as the browser sees it through Vite's /@fs/ route. */
 const sharedDir = resolve(import.meta.dirname, '../shared');
@@ -14,7 +15,7 @@ const chromiumArgs = [
 
 export default defineConfig({
   server: { host: '127.0.0.1', headers: isolationHeaders, fs: { allow: [import.meta.dirname, sharedDir] } },
-  optimizeDeps: { exclude: ['onnxruntime-web'] },
+  optimizeDeps: { exclude: ['onnxruntime-web'], include: ['mediabunny'] },
   test: {
     testTimeout: 120_000,
     hookTimeout: 300_000,
@@ -41,7 +42,7 @@ export default defineConfig({
             api: { host: '127.0.0.1' },
             provider: playwright({ launchOptions: { executablePath: '/usr/bin/chromium', args: chromiumArgs } }),
             instances: [{ browser: 'chromium' }],
-            commands: { nodePreprocessPixels, makeOrientedJpeg, makeTranslucentPng },
+            commands: { nodePreprocessPixels, makeOrientedJpeg, makeTranslucentPng, ffmpegFrames },
           },
         },
       },

@@ -69,7 +69,9 @@ export function swscaleCoefficients(colour: YuvColour): FixedCoefficients {
  * Converts `image` to RGBA (alpha 255) into `out` (length ≥ width·height·4, row-major, no padding).
  * Returns `out`.
  */
-export function yuvToRgba(image: YuvImage, colour: YuvColour, out: Uint8ClampedArray = new Uint8ClampedArray(image.width * image.height * 4)): Uint8ClampedArray {
+export function yuvToRgba(
+  image: YuvImage, colour: YuvColour, out: Uint8ClampedArray<ArrayBuffer> = new Uint8ClampedArray(image.width * image.height * 4),
+): Uint8ClampedArray<ArrayBuffer> {
   const { width, height, y: yp, u: up, v: vp, chromaShiftX: sx, chromaShiftY: sy } = image;
   if (out.length < width * height * 4) throw new RangeError('output buffer too small');
   const k = swscaleCoefficients(colour);
