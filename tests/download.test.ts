@@ -178,3 +178,45 @@ describe('downloadToTarget', () => {
     }
   });
 });
+
+describe('downloadToTarget edge cases', () => {
+  it('asks the target for space once the size is known, and writes nothing when it refuses', async () => {
+    const t = cache.target('m', FILE);
+    const asked: number[] = [];
+    const refusing = { ...t, loadPartial: () => t.loadPartial(), openWriter: t.openWriter.bind(t), complete: t.complete.bind(t), discardPartial: t.discardPartial.bind(t),
+      ensureSpace: async (n: number) => { asked.push(n); throw new WeightsError('storage', 'disk full'); } };
+    await expectCode(downloadToTarget(url(), refusing, fast), 'storage');
+    expect(asked).toEqual([original.byteLength]);
+    expect(await t.loadPartial()).toBeNull();
+  });
+
+  it('resumes through a CDN whose Content-Range is not readable (length matches the remaining bytes)', async () => {
+    server.setFaults([{ file: FILE, dropAfterBytes: 7_000_000, times: 1 }]);
+    const hiding = async (u: string, init?: RequestInit): Promise<Response> => {
+      const r = await fetch(u, init);
+      const h = new Headers(r.headers);
+      h.delete('content-range');
+      return new Response(r.body, { status: r.status, headers: h });
+    };
+    const r = await downloadToTarget(url(), cache.target('m', FILE), { ...fast, fetch: hiding });
+    expect(r).toMatchObject({ requests: 2, restarts: 0 });
+    expect(gets()[1].status).toBe(206);
+    expect(Buffer.from(await downloaded()).equals(Buffer.from(original))).toBe(true);
+  });
+
+  it('keeps going on a flaky connection as long as every attempt makes progress', async () => {
+    server.setFaults([{ file: FILE, dropAfterBytes: 4_000_000 }]);
+    const r = await downloadToTarget(url(), cache.target('m', FILE), { ...fast, maxRetries: 1 });
+    const min = Math.ceil(original.byteLength / 4_000_000); // each cut request delivers at most 4 MB
+    expect(r.requests).toBeGreaterThanOrEqual(min);
+    expect(r.requests).toBeLessThanOrEqual(min + 3);
+    expect(Buffer.from(await downloaded()).equals(Buffer.from(original))).toBe(true);
+  });
+
+  it('gives up when a flaky server never resumes (200 from byte 0 each time)', async () => {
+    server.setFaults([{ file: FILE, dropAfterBytes: 2_000_000, ignoreRange: true }]);
+    const e = await expectCode(downloadToTarget(url(), cache.target('m', FILE), { ...fast, maxRetries: 2 }), 'network');
+    expect(e.message).toMatch(/keeps restarting from zero/);
+    expect(gets().length).toBe(6); // first request + 5 restarts (maxRetries + 3)
+  });
+});

@@ -19,7 +19,7 @@ const control = {
 const hex = (b: ArrayBuffer): string => [...new Uint8Array(b)].map((x) => x.toString(16).padStart(2, '0')).join('');
 // Ground truth from Vite's /@fs route (not from the test server, not from the code under test).
 const golden = await fetchShared('golden/reloc3r-small/model.safetensors');
-const goldenSha = hex(await crypto.subtle.digest('SHA-256', golden));
+const goldenSha = hex(await crypto.subtle.digest('SHA-256', new Uint8Array(golden)));
 const goldenConfigSize = (await fetchShared('golden/reloc3r-small/config.json')).byteLength;
 
 /** Runs one request in a fresh worker; `onProgress` may terminate it (like closing the tab mid-download). */
@@ -87,7 +87,7 @@ describe.each(['opfs', 'cache-storage'] as BrowserBackend[])('browser weights ca
     expect(info.bytes).toBe(golden.byteLength + goldenConfigSize + manifestSize);
     const bytes = await cache.weightsForOrt(MODEL, { preferBytes: true });
     expect(bytes.kind).toBe('bytes');
-    expect(bytes.kind === 'bytes' && hex(await crypto.subtle.digest('SHA-256', bytes.data))).toBe(goldenSha);
+    expect(bytes.kind === 'bytes' && hex(await crypto.subtle.digest('SHA-256', new Uint8Array(bytes.data)))).toBe(goldenSha);
 
     await cache.remove(MODEL);
     expect(await cache.list()).toEqual([]);

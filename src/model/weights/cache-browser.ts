@@ -226,6 +226,14 @@ class BrowserTarget implements DownloadTarget {
     await this.cache.writeState(this.model, this.file, { ...s, total: size, complete: true });
   }
 
+  async ensureSpace(bytes: number): Promise<void> {
+    const e = await BrowserWeightsCache.estimate();
+    if (e && e.quota > 0 && e.quota - e.usage < bytes) {
+      const mb = (n: number): string => (n / 1e6).toFixed(0);
+      throw new WeightsError('storage', `not enough browser storage for ${this.file}: ${mb(bytes)} MB needed, ${mb(e.quota - e.usage)} MB available to this site`);
+    }
+  }
+
   async discardPartial(): Promise<void> {
     const s = await this.cache.readState(this.model, this.file);
     if (s?.complete) return;

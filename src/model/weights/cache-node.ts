@@ -3,11 +3,12 @@
  * A download writes `<file>.part` plus `<file>.part.json` (URL, ETag, size) so that a later process resumes it;
  * the completed file is renamed into place and `manifest.json` is written last.
  */
-import { mkdir, open, readdir, readFile, rename, rm, stat, writeFile, type FileHandle } from 'node:fs/promises';
+import { mkdir, open, readdir, readFile, rename, rm, stat, statfs, writeFile, type FileHandle } from 'node:fs/promises';
 import { homedir } from 'node:os';
 import { join } from 'node:path';
 import { assertSafeName, MANIFEST_FILE, parseManifest, type CachedModelInfo, type FileRangeSource, type ModelManifest, type WeightsCache } from './cache.ts';
 import type { DownloadTarget, DownloadWriter, PartialState } from './download.ts';
+import { WeightsError } from './errors.ts';
 
 export function defaultCacheDir(env: Readonly<Record<string, string | undefined>> = process.env): string {
   if (env.RELOC3R_CACHE) return env.RELOC3R_CACHE;
@@ -97,7 +98,19 @@ class NodeTarget implements DownloadTarget {
     await rm(this.part, { force: true });
     await rm(this.meta, { force: true });
   }
+
+  async ensureSpace(bytes: number): Promise<void> {
+    const dir = join(this.path, '..');
+    await mkdir(dir, { recursive: true });
+    const fs = await statfs(dir);
+    const free = fs.bavail * fs.bsize;
+    if (free < bytes) {
+      throw new WeightsError('storage', `not enough disk space in ${dir}: ${mb(bytes)} MB needed, ${mb(free)} MB free (set RELOC3R_CACHE to use another folder)`);
+    }
+  }
 }
+
+const mb = (n: number): string => (n / 1e6).toFixed(0);
 
 export class NodeWeightsCache implements WeightsCache {
   readonly kind = 'node-fs' as const;

@@ -57,6 +57,11 @@ export interface DownloadTarget {
   complete(size: number, state: PartialState): Promise<void>;
   /** Drops kept bytes (after a content error, so a bad file is not resumed). */
   discardPartial(): Promise<void>;
+  /**
+   * Optional: called once the size is known, with the bytes still to be stored; rejects (WeightsError 'storage')
+   * when they will not fit, before anything is written.
+   */
+  ensureSpace?(bytes: number): Promise<void>;
 }
 
 export type FetchLike = (input: string, init?: RequestInit) => Promise<Response>;
@@ -197,6 +202,9 @@ export async function downloadToTarget(url: string, target: DownloadTarget, opti
 
   for (;;) {
     if (signal?.aborted) throw abortError(url, signal);
+    if (restarts > maxRetries + 2) {
+      throw new WeightsError('network', `download of ${url} keeps restarting from zero (the server does not resume consistently)`, url);
+    }
     const kept = await storage('read the partial download', () => target.loadPartial());
     let offset = kept && kept.state.url === url ? kept.bytes : 0;
     if (kept && offset === 0 && kept.bytes > 0) await storage('drop the partial download', () => target.discardPartial());
@@ -254,7 +262,12 @@ export async function downloadToTarget(url: string, target: DownloadTarget, opti
       let start = 0;
       let total: number | null = null;
       if (res.status === 206) {
-        const cr = parseContentRange(res.headers.get('content-range'));
+        let cr = parseContentRange(res.headers.get('content-range'));
+        if (!cr && prev?.total != null) {
+          // Content-Range not readable (not in Access-Control-Expose-Headers): accept when the length fits.
+          const len = Number(res.headers.get('content-length') ?? NaN);
+          if (len === prev.total - offset) cr = { start: offset, end: prev.total - 1, total: prev.total };
+        }
         const changed = prev !== null && prev.etag !== null && etag !== null && prev.etag !== etag;
         if (!cr || cr.start !== offset || changed || (prev?.total != null && cr.total !== null && cr.total !== prev.total)) {
           await res.body?.cancel().catch(() => undefined);
@@ -281,6 +294,14 @@ export async function downloadToTarget(url: string, target: DownloadTarget, opti
       if (total !== null && expectedSize !== undefined && total !== expectedSize) {
         await res.body?.cancel().catch(() => undefined);
         throw new WeightsError('size-mismatch', `${url} has ${total} bytes, expected ${expectedSize}`, url, res.status);
+      }
+      if (total !== null && target.ensureSpace) {
+        const t = target;
+        const need = total - start;
+        await storage('check the free space', () => t.ensureSpace!(need)).catch(async (e: unknown) => {
+          await res.body?.cancel().catch(() => undefined);
+          throw e;
+        });
       }
       const state: PartialState = { url, etag, lastModified, total };
       if (!res.body) throw new Retryable(`empty response body from ${url}`);
