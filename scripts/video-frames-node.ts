@@ -11,7 +11,7 @@ import { mkdtemp, readdir, rename, rm, stat } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { basename, extname, join, resolve } from 'node:path';
 import { CliError } from './cli-support.ts';
-import { REFERENCE_SAMPLING, sampleFrameIndices, type FrameSampling } from '../src/model/frame-sampling.ts';
+import { REFERENCE_SAMPLING, sampleVideoFrameIndices, videoFrameName, type SamplingChoice } from '../src/model/frame-sampling.ts';
 import { compareNatural } from '../src/model/natural-order.ts';
 
 /** Image files a frames folder may hold (what the image decoders read). */
@@ -60,8 +60,8 @@ export interface FfmpegTools {
 }
 
 export interface OpenFrameInputOptions extends FfmpegTools {
-  /** Video frame sampling (default: the reference's). Image folders always use every image. */
-  readonly sampling?: FrameSampling;
+  /** Video frame sampling (default: the reference's; fps mode takes the rate from ffprobe). Image folders use every image. */
+  readonly sampling?: SamplingChoice;
   /** Parent folder for the extracted frames' temp folder (default: the OS temp folder). */
   readonly tempParent?: string;
 }
@@ -133,12 +133,6 @@ export async function countVideoFrames(videoPath: string, tools: FfmpegTools = {
   return (await probeVideo(videoPath, tools)).frameCount;
 }
 
-/** `frame_0048.png`: the source frame index, zero-padded to at least 4 digits (the reference's %04d). */
-export function videoFrameName(index: number, frameCount: number): string {
-  const width = Math.max(4, String(Math.max(0, frameCount - 1)).length);
-  return `frame_${String(index).padStart(width, '0')}.png`;
-}
-
 /**
  * Extracts exactly the frames `indices` (0-based, presentation order, strictly increasing) of a video into
  * `outDir` as 8-bit RGB PNGs named by `videoFrameName`; returns their paths in the order of `indices`.
@@ -200,7 +194,10 @@ export async function openFrameInput(inputPath: string, options: OpenFrameInputO
   }
   if (!(await ffmpegAvailable(options))) throw new CliError(NOT_INSTALLED('ffmpeg'));
   const video = await probeVideo(source, options);
-  const indices = sampleFrameIndices(video.frameCount, options.sampling ?? REFERENCE_SAMPLING);
+  if (options.sampling?.mode === 'fps' && options.sampling.sourceFps === undefined && !(video.fps > 0)) {
+    throw new CliError(`ffprobe does not know the frame rate of ${inputPath}; sample by frame count instead`);
+  }
+  const indices = sampleVideoFrameIndices(video.frameCount, video.fps, options.sampling ?? REFERENCE_SAMPLING);
   const outDir = await mkdtemp(join(options.tempParent ?? tmpdir(), 'reloc3r-frames-'));
   const cleanup = (): Promise<void> => rm(outDir, { recursive: true, force: true });
   try {

@@ -1,5 +1,7 @@
 import { describe, expect, it } from 'vitest';
-import { describeSampling, referenceStep, sampleFrameIndices } from '../src/model/frame-sampling.ts';
+import {
+  describeSampling, parseSamplingChoice, referenceStep, sampleFrameIndices, sampleVideoFrameIndices, videoFrameName,
+} from '../src/model/frame-sampling.ts';
 
 /** 0, step, 2 step, ... below `stop` (hand-written expectations are built from this only where listed out is unwieldy). */
 const evens = (count: number): number[] => Array.from({ length: count }, (_, i) => 2 * i);
@@ -110,5 +112,33 @@ describe('describeSampling', () => {
   it('summarises the choice', () => {
     expect(describeSampling(50)).toBe('reference (step 2): 25 of 50 frames');
     expect(describeSampling(50, { mode: 'count', count: 5 })).toBe('count 5: 5 of 50 frames');
+  });
+});
+
+describe('user choices', () => {
+  it('sampleVideoFrameIndices fills in the source rate for fps mode only', () => {
+    expect(sampleVideoFrameIndices(50, 10, { mode: 'fps', fps: 5 })).toEqual(evens(25)); // every 2nd frame, 48 is the last
+    expect(sampleVideoFrameIndices(50, 10, { mode: 'fps', fps: 5, sourceFps: 20 })).toEqual(
+      [0, 4, 8, 12, 16, 20, 24, 28, 32, 36, 40, 44, 48],
+    );
+    expect(sampleVideoFrameIndices(50, 10)).toEqual(evens(25));
+    expect(sampleVideoFrameIndices(50, 10, { mode: 'count', count: 2 })).toEqual([0, 49]);
+  });
+
+  it('parseSamplingChoice reads --frames / --fps values', () => {
+    expect(parseSamplingChoice(undefined, undefined)).toEqual({ mode: 'reference' });
+    expect(parseSamplingChoice('12', undefined)).toEqual({ mode: 'count', count: 12 });
+    expect(parseSamplingChoice(undefined, '2.5')).toEqual({ mode: 'fps', fps: 2.5 });
+    expect(() => parseSamplingChoice('0', undefined)).toThrow(/whole number >= 1/);
+    expect(() => parseSamplingChoice('3.5', undefined)).toThrow(/whole number >= 1/);
+    expect(() => parseSamplingChoice(undefined, '-1')).toThrow(/fps must be a number > 0/);
+    expect(() => parseSamplingChoice(undefined, '')).toThrow(/fps must be a number > 0/);
+    expect(() => parseSamplingChoice('4', '2')).toThrow(/not both/);
+  });
+
+  it('names video frames by source index, at least 4 digits', () => {
+    expect(videoFrameName(48, 50)).toBe('frame_0048.png');
+    expect(videoFrameName(7, 123456)).toBe('frame_000007.png');
+    expect(videoFrameName(3, 10, 'jpg')).toBe('frame_0003.jpg');
   });
 });

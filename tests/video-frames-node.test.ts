@@ -6,7 +6,7 @@ import sharp from 'sharp';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { CliError } from '../scripts/cli-support.ts';
 import {
-  extractVideoFrames, ffmpegAvailable, listImageFiles, openFrameInput, probeVideo, videoFrameName,
+  extractVideoFrames, ffmpegAvailable, listImageFiles, openFrameInput, probeVideo,
 } from '../scripts/video-frames-node.ts';
 import { dataDir, repoRoot } from './support/paths.ts';
 
@@ -91,7 +91,7 @@ describe('ffmpeg video path', () => {
 
   it('count and fps sampling pick the documented frames (VP9 webm, HEVC mp4 decode fine in ffmpeg)', async () => {
     const byCount = await openFrameInput(fixture('vp9.webm'), { tempParent: work, sampling: { mode: 'count', count: 3 } });
-    const byFps = await openFrameInput(fixture('hevc.mp4'), { tempParent: work, sampling: { mode: 'fps', fps: 4, sourceFps: 10 } });
+    const byFps = await openFrameInput(fixture('hevc.mp4'), { tempParent: work, sampling: { mode: 'fps', fps: 4 } }); // source rate from ffprobe
     try {
       expect(byCount.frames.map((f) => f.sourceIndex)).toEqual([0, 18, 36]); // last frame kept in count mode
       expect(byFps.video?.codec).toBe('hevc');
@@ -121,11 +121,6 @@ describe('ffmpeg video path', () => {
     const error = await openFrameInput(apple, { ffmpeg: '/nonexistent/ffmpeg', ffprobe: '/nonexistent/ffprobe' }).catch((e: unknown) => e);
     expect(error).toBeInstanceOf(CliError);
     expect((error as CliError).message).toMatch(/^ffmpeg is not installed .*pass a folder of images instead$/);
-  });
-
-  it('names frames by source index, at least 4 digits', () => {
-    expect(videoFrameName(48, 50)).toBe('frame_0048.png');
-    expect(videoFrameName(7, 123456)).toBe('frame_000007.png');
   });
 });
 

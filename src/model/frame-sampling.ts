@@ -23,6 +23,40 @@ export type FrameSampling =
 
 export const REFERENCE_SAMPLING: FrameSampling = { mode: 'reference' };
 
+/** What a user picks (UI or CLI flags): as FrameSampling, but fps mode may leave the source rate to the video. */
+export type SamplingChoice = FrameSampling | { readonly mode: 'fps'; readonly fps: number; readonly sourceFps?: undefined };
+
+/** Indices for a video of `frameCount` frames at `sourceFps` (average rate; only fps mode uses it). */
+export function sampleVideoFrameIndices(frameCount: number, sourceFps: number, choice: SamplingChoice = REFERENCE_SAMPLING): number[] {
+  if (choice.mode === 'fps') return sampleFrameIndices(frameCount, { mode: 'fps', fps: choice.fps, sourceFps: choice.sourceFps ?? sourceFps });
+  return sampleFrameIndices(frameCount, choice);
+}
+
+/**
+ * A SamplingChoice from CLI-style flag values: `--frames N` (count mode) or `--fps F`; neither: the reference's.
+ * Throws RangeError with a user-facing message for bad values or both at once.
+ */
+export function parseSamplingChoice(frames: string | undefined, fps: string | undefined): SamplingChoice {
+  if (frames !== undefined && fps !== undefined) throw new RangeError('give either a frame count or an fps, not both');
+  if (frames !== undefined) {
+    const count = Number(frames);
+    if (!/^\d+$/.test(frames.trim()) || count < 1) throw new RangeError(`frame count must be a whole number >= 1, got "${frames}"`);
+    return { mode: 'count', count };
+  }
+  if (fps !== undefined) {
+    const rate = Number(fps);
+    if (fps.trim() === '' || !Number.isFinite(rate) || rate <= 0) throw new RangeError(`fps must be a number > 0, got "${fps}"`);
+    return { mode: 'fps', fps: rate };
+  }
+  return REFERENCE_SAMPLING;
+}
+
+/** `frame_0048.png`: a video frame's name from its source index, zero-padded to at least 4 digits (the reference's %04d). */
+export function videoFrameName(index: number, frameCount: number, extension = 'png'): string {
+  const width = Math.max(4, String(Math.max(0, frameCount - 1)).length);
+  return `frame_${String(index).padStart(width, '0')}.${extension}`;
+}
+
 /** The reference's target number of frames: step = ceil(n / 30). */
 export const REFERENCE_TARGET_FRAMES = 30;
 

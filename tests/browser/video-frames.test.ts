@@ -1,13 +1,12 @@
 /**
  * Video input in headless Chromium: exact frame counts, the reference's sampled indices, decoded pixels against
  * ffmpeg (the CLI's path, through the `ffmpegFrames` server command), VP8/VP9/AV1/H.264 fixtures whose frames
- * carry their own index as a grey level, clear errors for HEVC and non-videos, cancel, and the <video> fallback.
+ * carry their own index as a grey level, clear errors for HEVC and non-videos, cancel, rotation, and the <video> fallback.
  */
 import { describe, expect, it } from 'vitest';
 import { commands } from 'vitest/browser';
 import { sampleFrameIndices } from '../../src/model/frame-sampling.ts';
 import { FrameInputError, HEVC_MESSAGE } from '../../web/video/frame-input-error.ts';
-import { chooseFrameSource, orderImageFiles } from '../../web/video/image-set.ts';
 import { openVideoFile, type DecodedVideoFrame, type OpenVideoOptions } from '../../web/video/video-source.ts';
 import { fetchShared } from './support/shared.ts';
 import './support/video-commands.ts';
@@ -260,28 +259,5 @@ describe('errors and cancel', () => {
     await expect(video.frames([0, 37]).next()).rejects.toThrow(RangeError);
     await expect(video.frames([4, 2]).next()).rejects.toThrow(RangeError);
     video.close();
-  });
-});
-
-describe('image sets', () => {
-  const file = (name: string, type = ''): File => new File([new Uint8Array(4)], name, { type });
-
-  it('orders images by natural name order and lists what it leaves out', () => {
-    const set = orderImageFiles([
-      file('IMG_10.jpg', 'image/jpeg'), file('IMG_2.jpg', 'image/jpeg'), file('IMG_1.png'), file('notes.txt', 'text/plain'),
-      file('IMG_3.HEIC', 'image/heic'), file('scan.tiff', 'image/tiff'),
-    ]);
-    expect(set.files.map((f) => f.name)).toEqual(['IMG_1.png', 'IMG_2.jpg', 'IMG_10.jpg']);
-    expect(set.ignored.map((f) => f.name)).toEqual(['notes.txt', 'IMG_3.HEIC', 'scan.tiff']);
-    expect(set.ignored[1].reason).toMatch(/HEIC\/HEIF photos can't be decoded by this browser/);
-  });
-
-  it('a drop is one video or images, not both', () => {
-    expect(chooseFrameSource([file('clip.mp4', 'video/mp4'), file('.DS_Store')])).toMatchObject({ kind: 'video' });
-    expect(chooseFrameSource([file('b.jpg'), file('a.jpg')])).toMatchObject({ kind: 'images' });
-    expect(() => chooseFrameSource([file('clip.mp4', 'video/mp4'), file('a.jpg')])).toThrow(/either one video or a set of images/);
-    expect(() => chooseFrameSource([file('a.webm'), file('b.mov')])).toThrow(/one video at a time/);
-    expect(() => chooseFrameSource([file('notes.txt', 'text/plain')])).toThrow(/^Nothing to localize: notes\.txt: not an image or a video$/);
-    expect(() => chooseFrameSource([])).toThrow(FrameInputError);
   });
 });

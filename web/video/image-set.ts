@@ -62,6 +62,7 @@ export function orderImageFiles(files: Iterable<File>): ImageSet {
   const images: File[] = [];
   const ignored: IgnoredFile[] = [];
   for (const file of files) {
+    if (file.name.startsWith('.')) continue; // .DS_Store and friends: skipped silently (as the CLI does)
     const kind = classify(file);
     if (kind.kind === 'image') images.push(file);
     else ignored.push({ name: file.name, reason: kind.kind === 'video' ? 'a video among images' : kind.reason });
@@ -75,7 +76,7 @@ export function orderImageFiles(files: Iterable<File>): ImageSet {
  * when videos and images (or several videos) are mixed.
  */
 export function chooseFrameSource(files: Iterable<File>): FrameSourceChoice {
-  const all = [...files];
+  const all = [...files].filter((f) => !f.name.startsWith('.'));
   const videos = all.filter((f) => classify(f).kind === 'video');
   const images = orderImageFiles(all.filter((f) => classify(f).kind !== 'video'));
   if (videos.length > 1) throw new FrameInputError('mixed-input', `Drop one video at a time (got ${videos.length}: ${videos.map((f) => f.name).join(', ')})`);

@@ -167,10 +167,15 @@ async function pickDecodePath(track: InputVideoTrack, codec: string | null, mime
     if (!webCodecs) throw unsupportedCodec(codec);
     return 'webcodecs';
   }
-  if (choice === 'media-element') return 'media-element';
+  if (choice === 'media-element') {
+    if (typeof document === 'undefined') throw new Error('the <video> fallback needs a document (not available in a worker)');
+    return 'media-element';
+  }
   if (webCodecs) return 'webcodecs';
   // No WebCodecs decoder for this track: the media element is the last chance (it reports its own failure).
-  if (codec === 'hevc' || document.createElement('video').canPlayType(mimeType) === '') throw unsupportedCodec(codec);
+  // (In a worker there is no <video>: no fallback there.)
+  const canPlay = typeof document !== 'undefined' && document.createElement('video').canPlayType(mimeType) !== '';
+  if (codec === 'hevc' || !canPlay) throw unsupportedCodec(codec);
   return 'media-element';
 }
 
