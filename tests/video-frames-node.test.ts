@@ -89,6 +89,19 @@ describe('ffmpeg video path', () => {
     }
   });
 
+  it('an edit list that cuts the first 4 frames (stream copy with -ss): 33 frames, frame 0 is source frame 4', async () => {
+    const input = await openFrameInput(fixture('h264-editlist.mp4'), { tempParent: work, sampling: { mode: 'count', count: 3 } });
+    try {
+      expect(input.sourceFrameCount).toBe(33);
+      expect(input.frames.map((f) => f.sourceIndex)).toEqual([0, 16, 32]);
+      for (const frame of input.frames) {
+        expect(Math.abs(mean((await rgb(frame.path)).data) - expectedGrey(frame.sourceIndex + 4))).toBeLessThan(2.5);
+      }
+    } finally {
+      await input.cleanup();
+    }
+  });
+
   it('count and fps sampling pick the documented frames (VP9 webm, HEVC mp4 decode fine in ffmpeg)', async () => {
     const byCount = await openFrameInput(fixture('vp9.webm'), { tempParent: work, sampling: { mode: 'count', count: 3 } });
     const byFps = await openFrameInput(fixture('hevc.mp4'), { tempParent: work, sampling: { mode: 'fps', fps: 4 } }); // source rate from ffprobe

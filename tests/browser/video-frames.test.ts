@@ -203,6 +203,21 @@ describe('small clips: VP8/VP9 WebM, AV1 and H.264 (B-frames) MP4', () => {
   }
 });
 
+describe('edit lists', () => {
+  it('h264-editlist.mp4 (stream copy from 0.35 s): 33 frames like ffmpeg, frame k shows source frame k + 4', async () => {
+    const reference = await commands.ffmpegFrames('tests/fixtures/video/h264-editlist.mp4', [0, 16, 32]);
+    expect(reference.frameCount).toBe(33);
+    const result = await collect(await fixtureFile('h264-editlist.mp4'), [0, 16, 32]);
+    expect(result.frameCount).toBe(33);
+    for (let i = 0; i < 3; i++) {
+      const mine = await rgba(result.frames[i].image);
+      expect(Math.abs(meanRgb(mine.data) - expectedGrey(result.frames[i].index + 4))).toBeLessThan(2.5);
+      expect(diff(mine.data, (await rgba(pngBlob(reference.pngBase64[i]))).data).mean).toBeLessThan(0.5);
+      result.frames[i].image.close();
+    }
+  });
+});
+
 describe('errors and cancel', () => {
   it('HEVC gives the clear message, not a crash', async () => {
     const error = await openVideoFile(await fixtureFile('hevc.mp4', 'video/mp4')).catch((e: unknown) => e);

@@ -149,14 +149,17 @@ async function makeThumbnail(image: ImageBitmap, height: number): Promise<ImageB
 }
 
 async function scanFrames(track: InputVideoTrack, options: OpenVideoOptions): Promise<{ timestamps: number[]; durations: number[] }> {
-  const frames: { t: number; d: number }[] = [];
+  const all: { t: number; d: number }[] = [];
   const sink = new EncodedPacketSink(track);
   for await (const packet of sink.packets(undefined, undefined, { metadataOnly: true })) {
     throwIfAborted(options.signal);
-    // Packets that end before time 0 are cut by an edit list and never shown (FFmpeg/OpenCV skip them too).
-    if (packet.timestamp + packet.duration > 0 || packet.timestamp >= 0) frames.push({ t: packet.timestamp, d: packet.duration });
-    if (frames.length % 500 === 0) options.onScanProgress?.(frames.length);
+    all.push({ t: packet.timestamp, d: packet.duration });
+    if (all.length % 500 === 0) options.onScanProgress?.(all.length);
   }
+  // Frames before time 0 are cut by an edit list (e.g. `ffmpeg -ss T -c copy` leaves the GOP's start in the
+  // file): FFmpeg, and so OpenCV, discard every frame that starts before the edit, even one that straddles it.
+  const shown = all.filter((f) => f.t >= -1e-7);
+  const frames = shown.length > 0 ? shown : all;
   frames.sort((a, b) => a.t - b.t);
   return { timestamps: frames.map((f) => f.t), durations: frames.map((f) => f.d) };
 }
