@@ -2,6 +2,11 @@ import { afterAll, beforeEach, describe, expect, inject, it } from 'vitest';
 import { openBrowserWeightsCache, type BrowserBackend } from '../../src/model/weights/cache-browser.ts';
 import { ensureModel, loadCachedModel, type ModelProgress } from '../../src/model/weights/ensure-model.ts';
 import { WeightsError } from '../../src/model/weights/errors.ts';
+import { weightIndexAsSafetensorsHeader } from '../../src/model/weights/tensor-index.ts';
+import { parseReloc3rConfig } from '../../src/model/config.ts';
+import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
+import { createOrtWebRuntime } from '../../src/model/runtime/ort-web.ts';
+import { GOLDEN_CASES, loadGoldenCase, measureParity, PARITY_TOLERANCE } from '../support/reloc3r-golden.ts';
 import { fetchShared } from './support/shared.ts';
 import type { WorkerReply, WorkerRequest } from './weights-cache.worker.ts';
 
@@ -74,6 +79,27 @@ describe.each(['opfs', 'cache-storage'] as BrowserBackend[])('browser weights ca
     // ensureModel on a cache hit makes no request either (works offline).
     expect((await ensureModel(MODEL, await open(), { source: { endpoint } })).fromCache).toBe(true);
     expect(await control.requests()).toEqual([]);
+  });
+
+  it('onnxruntime-web loads the cached weights from the blob: URL (no page-side ArrayBuffer) and gives the golden poses', async () => {
+    const m = await ensureModel(MODEL, await open(), { source: { endpoint } });
+    const w = await (await open()).weightsForOrt(MODEL);
+    expect(w.kind).toBe('url');
+    const model = await Reloc3rModel.create({
+      runtime: createOrtWebRuntime({ numThreads: 1 }),
+      config: parseReloc3rConfig(m.config),
+      header: weightIndexAsSafetensorsHeader(m.index),
+      weights: w.kind === 'url' ? w.url : '',
+      backend: 'wasm',
+      debugOutputs: true,
+    });
+    w.revoke();
+    try {
+      const err = await measureParity(model, await loadGoldenCase(GOLDEN_CASES[0], (p) => fetchShared(`golden/reloc3r-small/${p}`)));
+      for (const k of ['rot9', 't', 'pose'] as const) expect(err[k], k).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
+    } finally {
+      await model.dispose();
+    }
   });
 
   it('shows the cached size, and remove() deletes everything', async () => {
