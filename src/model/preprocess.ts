@@ -100,7 +100,7 @@ export function preprocessOutputShape(width: number, height: number, mode: Prepr
 }
 
 /** `convert('RGB')`: RGBA drops alpha without compositing. */
-function toRgb(px: DecodedPixels): Pixels8 {
+export function toRgb(px: DecodedPixels): Pixels8 {
   const n = px.width * px.height;
   if (px.data.length !== n * px.channels) {
     throw new RangeError(`preprocess: data length ${px.data.length} != ${px.width}x${px.height}x${px.channels}`);
@@ -135,10 +135,10 @@ export function preprocessToPixels(px: DecodedPixels, mode: PreprocessMode): { p
   return { pixels: { data: out, width: plan.width, height: plan.height, channels: 3 }, plan };
 }
 
-/** `load_images([path], size=mode)[0]['img']` from decoded pixels. */
-export function preprocessImage(px: DecodedPixels, mode: PreprocessMode): PreprocessedImage {
-  const { pixels, plan } = preprocessToPixels(px, mode);
-  const { width, height } = plan;
+/** ToTensor + Normalize(0.5, 0.5) of 8-bit RGB pixels: [1, 3, H, W] float32 in [-1, 1] (also used by preprocess-dataset.ts). */
+export function normalizePixels(pixels: Pixels8): PreprocessedImage {
+  const { width, height } = pixels;
+  if (pixels.channels !== 3) throw new RangeError(`normalizePixels: expected RGB, got ${pixels.channels} channels`);
   const plane = width * height;
   const tensor = new Float32Array(3 * plane);
   const d = pixels.data;
@@ -148,4 +148,9 @@ export function preprocessImage(px: DecodedPixels, mode: PreprocessMode): Prepro
     tensor[2 * plane + i] = LEVEL_TO_VALUE[d[i * 3 + 2]];
   }
   return { tensor, height, width };
+}
+
+/** `load_images([path], size=mode)[0]['img']` from decoded pixels. */
+export function preprocessImage(px: DecodedPixels, mode: PreprocessMode): PreprocessedImage {
+  return normalizePixels(preprocessToPixels(px, mode).pixels);
 }

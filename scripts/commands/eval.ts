@@ -1,0 +1,211 @@
+import { writeFile } from 'node:fs/promises';
+import { parseArgs } from 'node:util';
+import { localizationCsv, relposeCsv } from '../../src/eval/csv.ts';
+import { EvalDataError, type EvalDataset } from '../../src/eval/dataset.ts';
+import { evaluateLocalization, summarizeLocalization, checkKeyframes } from '../../src/eval/localize.ts';
+import { relposePlotSvg } from '../../src/eval/plot-svg.ts';
+import { oraclePoseSource, type PoseSource } from '../../src/eval/pose-source.ts';
+import { evaluateRelativePoses, scoredErrors, summarizeRelativePoses, CLAMP_NOTE } from '../../src/eval/relpose.ts';
+import { localizationReport, relposeReport, type ReportHeader } from '../../src/eval/report-text.ts';
+import type { PreprocessMode } from '../../src/model/preprocess.ts';
+import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { loadEvalData } from '../eval/load-dataset.ts';
+import { loadNetworkPoseSource, type PreprocessKind } from '../eval/network-source.ts';
+
+const usage = `reloc3r eval --data DIR (--model PATH_OR_URL | --oracle) [options]
+
+Relative-pose evaluation as the reference's eval_relpose.py (AUC@5/10/20 of max(rotation, translation-direction)
+error per pair, in percent), or localization against two keyframes with GT database poses.
+
+Data (DIR):
+  a folder with gt.json (the common format of ../shared/data: "pairs" with T_0to1 and K0/K1, or "views" with
+  world->camera T_cw and K plus "suggested_pairs"), or the reference's ScanNet1500 layout (test.npz and
+  scannet_test_1500/scene*/color|pose|intrinsic; images resized to 640x480 first, as the reference does).
+  Only listed pairs are evaluated: image 0 = view 1, image 1 = view 2, and the view-2 head T_1from2 is scored
+  against inv(T_0to1). A pair whose GT translation has zero length is skipped and reported.
+
+Pose source (one of):
+  --model M        a model.safetensors file or folder (config.json beside it), an http(s) URL, or Reloc3r-224/512
+  --oracle         GT relative poses with a random translation scale (tests the protocol: AUC must be 100)
+
+Options:
+  --res 224|512    network input size (default 512)
+  --preprocess P   wild (default: the demo path, load_images) or dataset (the evaluation path: crop around the
+                   principal point, cover-resize with Lanczos, centre crop to 512x384 or 224x224; needs K)
+  --localize       localize the views strictly between the keyframes against them (needs a "views" gt.json)
+  --keyframes I,J  the two keyframes, 0-based view indices (with --localize)
+  --max-pairs N    evaluate only the first N listed pairs
+  --threads N      onnxruntime intra-op threads (default: all cores)
+  --seed N         the oracle's random seed (default 777)
+  --csv PATH       per-pair (or per-frame) errors as CSV
+  --plot PATH.svg  error curves (fraction of pairs vs threshold: rotation, translation, max; AUC marked)
+  --json           print only one JSON object on stdout:
+                   {"auc": {"5", "10", "20"}, "pairs", "skipped", ...} or, with --localize,
+                   {"median": {"t_m", "r_deg"}, "frames", ...}; logs go to stderr
+
+Note: ${CLAMP_NOTE}.`;
+
+function parseRes(v: string): PreprocessMode {
+  if (v === '224' || v === '512') return Number(v) as PreprocessMode;
+  throw new CliError(`--res must be 224 or 512, got '${v}'`, 2);
+}
+
+function parsePreprocess(v: string): PreprocessKind {
+  if (v === 'wild' || v === 'dataset') return v;
+  throw new CliError(`--preprocess must be wild or dataset, got '${v}'`, 2);
+}
+
+function positiveInt(v: string | undefined, flag: string): number | undefined {
+  if (v === undefined) return undefined;
+  const n = Number(v);
+  if (!/^\d+$/.test(v) || !(n > 0)) throw new CliError(`${flag} must be a positive integer, got '${v}'`, 2);
+  return n;
+}
+
+function parseKeyframes(v: string): [number, number] {
+  const m = /^\s*(\d+)\s*,\s*(\d+)\s*$/.exec(v);
+  if (!m) throw new CliError(`--keyframes must be two 0-based view indices I,J (e.g. 0,4), got '${v}'`, 2);
+  return [Number(m[1]), Number(m[2])];
+}
+
+/** Progress on stderr: redrawn in place on a terminal, otherwise about 10 lines per run. */
+function progress(what: string): (done: number, total: number, detail: string) => void {
+  const tty = process.stderr.isTTY;
+  let lastLogged = 0;
+  return (done, total, detail) => {
+    const line = `${what} ${done}/${total} ${detail}`;
+    if (tty) process.stderr.write(`\r${line.padEnd(70)}${done === total ? '\n' : ''}`);
+    else if (done === total || done - lastLogged >= Math.max(1, Math.ceil(total / 10))) {
+      lastLogged = done;
+      log(line);
+    }
+  };
+}
+
+async function writeOut(path: string, text: string, what: string): Promise<void> {
+  try {
+    await writeFile(path, text);
+  } catch (e) {
+    throw new CliError(`cannot write the ${what} to ${path} (${(e as NodeJS.ErrnoException).code ?? String(e)})`);
+  }
+  log(`${what} written to ${path}`);
+}
+
+const fmtErr = (x: number | undefined): string => (x === undefined ? '' : Number.isNaN(x) ? 'NaN' : `${x.toFixed(2)}°`);
+
+export const command: CliCommand = {
+  name: 'eval',
+  summary: 'evaluate relative pose (AUC@5/10/20) or keyframe localization on a posed data set',
+  usage,
+  async run(argv) {
+    let parsed;
+    try {
+      parsed = parseArgs({
+        args: argv,
+        allowPositionals: false,
+        strict: true,
+        options: {
+          data: { type: 'string' },
+          model: { type: 'string' },
+          oracle: { type: 'boolean', default: false },
+          res: { type: 'string', default: '512' },
+          preprocess: { type: 'string', default: 'wild' },
+          localize: { type: 'boolean', default: false },
+          keyframes: { type: 'string' },
+          'max-pairs': { type: 'string' },
+          threads: { type: 'string' },
+          seed: { type: 'string' },
+          csv: { type: 'string' },
+          plot: { type: 'string' },
+          json: { type: 'boolean', default: false },
+        },
+      });
+    } catch (e) {
+      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r eval --help)`, 2);
+    }
+    const v = parsed.values;
+    if (!v.data) throw new CliError('--data DIR is required (see reloc3r eval --help)', 2);
+    if (v.oracle === (v.model !== undefined)) throw new CliError('give exactly one pose source: --model PATH_OR_URL or --oracle', 2);
+    const res = parseRes(v.res);
+    const preprocess = parsePreprocess(v.preprocess);
+    const maxPairs = positiveInt(v['max-pairs'], '--max-pairs');
+    const numThreads = positiveInt(v.threads, '--threads');
+    const seed = v.seed === undefined ? 777 : Number(v.seed);
+    if (!Number.isInteger(seed) || seed < 0) throw new CliError(`--seed must be a non-negative integer, got '${v.seed}'`, 2);
+    if (v.keyframes !== undefined && !v.localize) throw new CliError('--keyframes only applies with --localize', 2);
+    if (v.localize && v.keyframes === undefined) throw new CliError('--localize needs --keyframes I,J (0-based view indices)', 2);
+    if (v.localize && v.plot) throw new CliError('--plot draws relative-pose error curves; it is not available with --localize', 2);
+    if (v.plot !== undefined && !v.plot.toLowerCase().endsWith('.svg')) throw new CliError(`--plot writes SVG: give a path ending in .svg, got '${v.plot}'`, 2);
+    const keyframes = v.keyframes === undefined ? undefined : parseKeyframes(v.keyframes);
+
+    let ds: EvalDataset;
+    try {
+      ds = await loadEvalData(v.data);
+    } catch (e) {
+      if (e instanceof EvalDataError) throw new CliError(e.message);
+      throw e;
+    }
+    if (keyframes) {
+      if (!ds.views) throw new CliError(`--localize needs posed views (a gt.json with "views"); ${ds.name} (${ds.format}) has pairs only`);
+      try {
+        checkKeyframes(keyframes, ds.views.length);
+      } catch (e) {
+        if (e instanceof EvalDataError) throw new CliError(`--keyframes: ${e.message}`, 2);
+        throw e;
+      }
+    }
+
+    const t0 = performance.now();
+    const source: PoseSource = v.oracle
+      ? oraclePoseSource(seed)
+      : await loadNetworkPoseSource(v.model as string, { res, preprocess, numThreads });
+    const settings = source.kind === 'oracle' ? `oracle seed ${seed} (no images are read)` : `res ${res}, preprocess ${preprocess}`;
+    const header: ReportHeader = { set: ds.name, format: ds.format, source: source.name, settings };
+    const common = { set: ds.name, format: ds.format, source: source.name, kind: source.kind, res, preprocess };
+    try {
+      if (keyframes && ds.views) {
+        log(`${ds.name}: localizing views ${keyframes[0] + 1}..${keyframes[1] - 1} against keyframes ${keyframes.join(' and ')} with ${source.name}`);
+        const tick = progress('frame');
+        const frames = await evaluateLocalization(ds.views, keyframes, source, {
+          onFrame: (f, done, total) => tick(done, total, `view ${f.view}: ${f.tErrM.toFixed(4)} m, ${fmtErr(f.rErrDeg)}`),
+        });
+        const summary = summarizeLocalization(frames, keyframes);
+        if (v.csv) await writeOut(v.csv, localizationCsv(frames), 'per-frame CSV');
+        if (v.json) {
+          writeJson({
+            ...common,
+            ...summary,
+            perFrame: frames.map((f) => ({ view: f.view, t_m: f.tErrM, r_deg: f.rErrDeg, degenerate: f.degenerate, conditioning: f.conditioning })),
+            seconds: (performance.now() - t0) / 1000,
+          });
+        } else process.stdout.write(localizationReport(header, frames, summary));
+        return 0;
+      }
+
+      const pairs = maxPairs === undefined ? ds.pairs : ds.pairs.slice(0, maxPairs);
+      log(`${ds.name}: ${pairs.length} of ${ds.pairs.length} listed pairs with ${source.name}${source.kind === 'network' ? `, ${settings}` : ''}`);
+      const tick = progress('pair');
+      const results = await evaluateRelativePoses(pairs, source, {
+        onPair: (r, done, total) => tick(done, total, `${r.pair.label}: ${r.status === 'ok' ? `max ${fmtErr(r.errors?.maxErrDeg)}` : 'skipped'}`),
+      });
+      for (const r of results) if (r.status === 'skipped') log(`skipped pair ${r.pair.index} (${r.pair.label}): ${r.reason}`);
+      let summary;
+      try {
+        summary = summarizeRelativePoses(results);
+      } catch (e) {
+        throw new CliError(e instanceof Error ? e.message : String(e));
+      }
+      if (v.csv) await writeOut(v.csv, relposeCsv(results), 'per-pair CSV');
+      if (v.plot) {
+        const subtitle = `${source.kind === 'oracle' ? 'oracle' : source.name}; ${settings}`;
+        await writeOut(v.plot, relposePlotSvg(scoredErrors(results), summary, `${ds.name}: relative pose error curves`, subtitle), 'error-curve plot');
+      }
+      if (v.json) {
+        writeJson({ ...common, ...summary, listed: ds.pairs.length, maxPairs: maxPairs ?? null, seconds: (performance.now() - t0) / 1000 });
+      } else process.stdout.write(relposeReport(header, results, summary));
+      return 0;
+    } finally {
+      await source.dispose?.();
+    }
+  },
+};
