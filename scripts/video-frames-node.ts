@@ -7,7 +7,7 @@
  * k-th `cv2.VideoCapture.read()`.
  */
 import { spawn } from 'node:child_process';
-import { mkdtemp, readdir, rename, rm, stat } from 'node:fs/promises';
+import { mkdir, mkdtemp, readdir, rename, rm, stat } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { basename, extname, join, resolve } from 'node:path';
 import { CliError } from './cli-support.ts';
@@ -64,6 +64,8 @@ export interface OpenFrameInputOptions extends FfmpegTools {
   readonly sampling?: SamplingChoice;
   /** Parent folder for the extracted frames' temp folder (default: the OS temp folder). */
   readonly tempParent?: string;
+  /** Extract video frames into this folder (created if needed, not removed) instead of a temp folder. */
+  readonly outDir?: string;
 }
 
 const tool = (which: 'ffmpeg' | 'ffprobe', tools: FfmpegTools): string =>
@@ -147,7 +149,7 @@ export async function extractVideoFrames(
   }
   const select = `select='${indices.map((k) => `eq(n,${k})`).join('+')}'`;
   const common = ['-v', 'error', '-nostdin', '-y', '-i', videoPath, '-map', '0:v:0', '-vf', select];
-  const tail = ['-frames:v', String(indices.length), '-pix_fmt', 'rgb24', '-start_number', '0', join(outDir, 'sel_%08d.png')];
+  const tail = ['-frames:v', String(indices.length), '-pix_fmt', 'rgb24', '-compression_level', '1', '-start_number', '0', join(outDir, 'sel_%08d.png')];
   let result = await run(tool('ffmpeg', tools), [...common, '-fps_mode', 'passthrough', ...tail]);
   if (result.code !== 0 && /fps_mode/.test(result.stderr)) {
     result = await run(tool('ffmpeg', tools), [...common, '-vsync', '0', ...tail]); // ffmpeg < 5.1
@@ -172,22 +174,28 @@ export async function listImageFiles(dir: string): Promise<string[]> {
   return names.sort(compareNatural).map((n) => resolve(dir, n));
 }
 
+/** What a FRAMES_DIR_OR_VIDEO resolves to before any frame is extracted. */
+export interface FramePlan {
+  readonly kind: 'images' | 'video';
+  readonly source: string;
+  readonly sourceFrameCount: number;
+  /** Frames to use, in order; `path` is the image itself for folders, '' for video frames not yet extracted. */
+  readonly frames: readonly FrameFile[];
+  readonly video?: VideoProbe;
+}
+
 /**
- * Resolves FRAMES_DIR_OR_VIDEO: a folder gives all its images in name order; a file is read as a video through
- * ffmpeg, sampled (default: the reference's sampling), and the sampled frames are written to a temp folder.
+ * Resolves FRAMES_DIR_OR_VIDEO without extracting anything: a folder gives all its images in name order; a
+ * file is probed as a video through ffprobe (exact frame count) and sampled (default: the reference's).
  */
-export async function openFrameInput(inputPath: string, options: OpenFrameInputOptions = {}): Promise<FrameInput> {
+export async function planFrameInput(inputPath: string, options: OpenFrameInputOptions = {}): Promise<FramePlan> {
   const source = resolve(inputPath);
   const info = await stat(source).catch(() => null);
   if (!info) throw new CliError(`no such file or folder: ${inputPath}`);
   if (info.isDirectory()) {
     const paths = await listImageFiles(source);
     if (paths.length === 0) throw new CliError(`no images (${IMAGE_EXTENSIONS.join(', ')}) in ${inputPath}`);
-    return {
-      kind: 'images', source, sourceFrameCount: paths.length,
-      frames: paths.map((path, i) => ({ name: basename(path), path, sourceIndex: i })),
-      cleanup: async () => {},
-    };
+    return { kind: 'images', source, sourceFrameCount: paths.length, frames: paths.map((path, i) => ({ name: basename(path), path, sourceIndex: i })) };
   }
   if (IMAGE_EXTENSIONS.includes(extname(source).toLowerCase())) {
     throw new CliError(`${inputPath} is a single image: pass a folder of images or a video`);
@@ -198,14 +206,35 @@ export async function openFrameInput(inputPath: string, options: OpenFrameInputO
     throw new CliError(`ffprobe does not know the frame rate of ${inputPath}; sample by frame count instead`);
   }
   const indices = sampleVideoFrameIndices(video.frameCount, video.fps, options.sampling ?? REFERENCE_SAMPLING);
-  const outDir = await mkdtemp(join(options.tempParent ?? tmpdir(), 'reloc3r-frames-'));
-  const cleanup = (): Promise<void> => rm(outDir, { recursive: true, force: true });
+  if (indices.length === 0) throw new CliError(`${inputPath} has ${video.frameCount} frame(s): nothing to sample`);
+  return {
+    kind: 'video', source, sourceFrameCount: video.frameCount, video,
+    frames: indices.map((k) => ({ name: videoFrameName(k, video.frameCount), path: '', sourceIndex: k })),
+  };
+}
+
+/**
+ * planFrameInput, then for a video the sampled frames are extracted as PNGs into `options.outDir` (created
+ * if needed, kept) or a temp folder that `cleanup()` removes.
+ */
+export async function openFrameInput(inputPath: string, options: OpenFrameInputOptions = {}): Promise<FrameInput> {
+  const plan = await planFrameInput(inputPath, options);
+  if (plan.kind === 'images') return { ...plan, cleanup: async () => {} };
+  let outDir: string;
+  let cleanup: () => Promise<void>;
+  if (options.outDir) {
+    outDir = resolve(options.outDir);
+    await mkdir(outDir, { recursive: true });
+    cleanup = async () => {};
+  } else {
+    const temp = await mkdtemp(join(options.tempParent ?? tmpdir(), 'reloc3r-frames-'));
+    outDir = temp;
+    cleanup = () => rm(temp, { recursive: true, force: true });
+  }
+  const indices = plan.frames.map((f) => f.sourceIndex);
   try {
-    const paths = await extractVideoFrames(source, indices, outDir, video.frameCount, options);
-    return {
-      kind: 'video', source, sourceFrameCount: video.frameCount, video, cleanup,
-      frames: paths.map((path, i) => ({ name: basename(path), path, sourceIndex: indices[i] })),
-    };
+    const paths = await extractVideoFrames(plan.source, indices, outDir, plan.sourceFrameCount, options);
+    return { ...plan, cleanup, frames: paths.map((path, i) => ({ name: basename(path), path, sourceIndex: indices[i] })) };
   } catch (error) {
     await cleanup();
     throw error;
