@@ -1,0 +1,336 @@
+import { mkdir, writeFile } from 'node:fs/promises';
+import { basename, extname, join } from 'node:path';
+import { parseArgs } from 'node:util';
+import { writeColmapText, type ColmapPinholeCamera } from '../../src/geometry/formats/colmap.ts';
+import { writePosesJson } from '../../src/geometry/formats/poses-json.ts';
+import { writeTum } from '../../src/geometry/formats/tum.ts';
+import { translationOf } from '../../src/geometry/mat4.ts';
+import { summarizePose } from '../../src/geometry/pose-summary.ts';
+import { resolveCheckpointNode } from '../../src/model/checkpoint-source-node.ts';
+import { parseSamplingChoice, type SamplingChoice } from '../../src/model/frame-sampling.ts';
+import { decodeImageFile } from '../../src/model/image-decode-node.ts';
+import { loadModelNode } from '../../src/model/load-model-node.ts';
+import {
+  LocalizeInputError,
+  localizeSequence,
+  resolveKeyframes,
+  type LocalizeFrameSource,
+  type LocalizedFrame,
+  type LocalizeProgress,
+} from '../../src/model/localize.ts';
+import { preprocessImage, type PreprocessMode } from '../../src/model/preprocess.ts';
+import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { progressPrinter } from '../progress.ts';
+import { openFrameInput, type FrameInput } from '../video-frames-node.ts';
+
+/** COLMAP needs intrinsics, which Reloc3r does not estimate: a nominal 60 degree field of view on the long side. */
+const NOMINAL_FOV_DEG = 60;
+
+const usage = `reloc3r localize FRAMES_DIR_OR_VIDEO --model PATH_OR_URL [--res 224|512] [--keyframes first,last|I,J]
+        [--seq] [--baseline METRES] [--frames N | --fps F] [--json] [--tum PATH] [--colmap DIR]
+        [--poses-json PATH] [--frames-out DIR] [--threads N] [--quiet]
+
+Camera pose of every frame of a video (or a folder of images) against two keyframes (Reloc3r visual
+localization, the reference video demo; onnxruntime-node, CPU).
+
+  FRAMES_DIR_OR_VIDEO  a folder of images (all of them, natural name order) or a video (through ffmpeg)
+  --model      a model.safetensors file, a folder holding one, an http(s) URL, or Reloc3r-224 / Reloc3r-512
+  --res        preprocessing: 512 (default, as the reference demo) or 224
+  --keyframes  the two database frames A,B as 0-based indices of the used frames, 'first' and 'last'
+               allowed (default first,last). World = camera A; B is placed at the network's T_AfromB.
+  --seq        also use the previously localized frame as a third database view (the demo's seq mode)
+  --baseline   distance A-B in metres (default: 1, a unit baseline; the network has no metric scale)
+  --frames N | --fps F   video sampling (default: the reference's, step = ceil(n/30), last frame dropped)
+  --json       print exactly one JSON object on stdout:
+               {"frames": [{"index", "name", "sourceIndex", "role", "camToWorld" (4x4 row-major, OpenCV
+                axes), "degenerate", "conditioning", "database"}], "keyframes": [I, J], "mode", "baseline", ...}
+               frames lists every frame in order, keyframes included (A = identity)
+  --tum PATH   write the trajectory as TUM text (timestamp tx ty tz qx qy qz qw, camera-to-world)
+  --colmap DIR write cameras.txt, images.txt, points3D.txt (intrinsics nominal: ${NOMINAL_FOV_DEG} deg on the long side)
+  --poses-json PATH   write the project's poses JSON (camToWorld per frame, keyframe/degenerate flags)
+  --frames-out DIR    keep the extracted video frames in DIR (default: a temp folder, removed at the end)
+  --threads    onnxruntime intra-op threads (default: all cores)
+  --quiet      no per-frame progress on stderr
+
+Progress (one line per frame, with an ETA) goes to stderr. A frame flagged degenerate has rays that are
+nearly parallel or collinear (e.g. on the line through the keyframes): its position is unreliable.
+Ctrl-C cancels between network passes.`;
+
+function parseRes(value: string): PreprocessMode {
+  if (value === '224' || value === '512') return Number(value) as PreprocessMode;
+  throw new CliError(`--res must be 224 or 512, got '${value}'`, 2);
+}
+
+/** 'first,last' | 'I,J' (each side 'first', 'last' or a 0-based index) -> indices for `count` frames. */
+export function parseKeyframes(value: string, count: number): [number, number] {
+  const parts = value.split(',').map((s) => s.trim());
+  if (parts.length !== 2) throw new CliError(`--keyframes must be two frames I,J (or first,last), got '${value}'`, 2);
+  const index = (s: string): number => {
+    if (s === 'first') return 0;
+    if (s === 'last') return count - 1;
+    if (!/^\d+$/.test(s)) throw new CliError(`--keyframes: '${s}' is not a frame index (0-based), 'first' or 'last'`, 2);
+    return Number(s);
+  };
+  try {
+    return resolveKeyframes(count, [index(parts[0]), index(parts[1])]);
+  } catch (e) {
+    if (e instanceof LocalizeInputError) throw new CliError(`--keyframes ${value}: ${e.message}`, 2);
+    throw e;
+  }
+}
+
+function parseBaseline(value: string | undefined): number | undefined {
+  if (value === undefined) return undefined;
+  const b = Number(value);
+  if (value.trim() === '' || !Number.isFinite(b) || b <= 0) throw new CliError(`--baseline must be a distance in metres > 0, got '${value}'`, 2);
+  return b;
+}
+
+function parseSampling(values: { frames?: string; fps?: string }): SamplingChoice {
+  try {
+    return parseSamplingChoice(values.frames, values.fps);
+  } catch (e) {
+    throw new CliError(`${e instanceof Error ? e.message : String(e)} (--frames / --fps)`, 2);
+  }
+}
+
+/** TUM timestamp of a frame: video time, a numeric file name (as in the TUM data sets), else its index. */
+function timestampOf(input: FrameInput, i: number): number | string {
+  const f = input.frames[i];
+  if (input.kind === 'video') {
+    const fps = input.video?.fps ?? Number.NaN;
+    return fps > 0 ? f.sourceIndex / fps : f.sourceIndex;
+  }
+  const stem = basename(f.name, extname(f.name));
+  return /^\d+(\.\d+)?$/.test(stem) ? stem : i;
+}
+
+const fmtMs = (ms: number): string => (ms >= 10_000 ? `${(ms / 1000).toFixed(0)} s` : ms >= 1000 ? `${(ms / 1000).toFixed(1)} s` : `${ms.toFixed(0)} ms`);
+
+function progressLine(p: LocalizeProgress): string {
+  const f = p.frame;
+  const width = String(p.total).length;
+  const what =
+    f.role === 'keyframe-a' ? 'keyframe A (world)'
+    : f.role === 'keyframe-b' ? 'keyframe B'
+    : `${f.database.length} views${f.degenerate ? ', DEGENERATE' : ''}`;
+  const eta = p.etaMs === null ? '' : `, ETA ${fmtMs(p.etaMs)}`;
+  return `[${String(p.done).padStart(width)}/${p.total}] ${f.name}: ${what}, ${fmtMs(f.timingsMs.total)}${eta}`;
+}
+
+function median(values: number[]): number | null {
+  if (values.length === 0) return null;
+  const s = [...values].sort((a, b) => a - b);
+  const m = s.length >> 1;
+  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
+}
+
+interface Exports {
+  tum?: string;
+  colmap?: string;
+  posesJson?: string;
+}
+
+async function writeExports(exports: Exports, input: FrameInput, frames: LocalizedFrame[], sizes: Map<number, [number, number]>): Promise<void> {
+  if (exports.tum) {
+    const header = 'timestamp tx ty tz qx qy qz qw (camera-to-world, OpenCV axes, world = keyframe A) — reloc3r localize';
+    await writeFile(exports.tum, writeTum(frames.map((f) => ({ timestamp: timestampOf(input, f.index), camToWorld: f.camToWorld })), { header }));
+  }
+  if (exports.posesJson) {
+    const text = writePosesJson({
+      frames: frames.map((f) => {
+        const ts = timestampOf(input, f.index);
+        return {
+          name: f.name,
+          timestamp: typeof ts === 'string' ? Number(ts) : ts,
+          camToWorld: f.camToWorld,
+          keyframe: f.role !== 'query',
+          degenerate: f.degenerate,
+          ...(f.conditioning === null ? {} : { conditioning: f.conditioning }),
+        };
+      }),
+    });
+    await writeFile(exports.posesJson, text);
+  }
+  if (exports.colmap) {
+    const cameras: ColmapPinholeCamera[] = [];
+    const cameraOf = new Map<string, number>();
+    const images = frames.map((f, k) => {
+      const [w, h] = sizes.get(f.index) ?? [0, 0];
+      const key = `${w}x${h}`;
+      let id = cameraOf.get(key);
+      if (id === undefined) {
+        id = cameras.length + 1;
+        const focal = Math.max(w, h) / 2 / Math.tan((NOMINAL_FOV_DEG / 2) * (Math.PI / 180));
+        cameras.push({ id, width: w, height: h, fx: focal, fy: focal, cx: w / 2, cy: h / 2 });
+        cameraOf.set(key, id);
+      }
+      return { id: k + 1, cameraId: id, name: f.name, camToWorld: f.camToWorld };
+    });
+    let text;
+    try {
+      text = writeColmapText({ cameras, images });
+    } catch (e) {
+      throw new CliError(`--colmap: ${e instanceof Error ? e.message : String(e)}`);
+    }
+    await mkdir(exports.colmap, { recursive: true });
+    await writeFile(join(exports.colmap, 'cameras.txt'), text.camerasTxt);
+    await writeFile(join(exports.colmap, 'images.txt'), text.imagesTxt);
+    await writeFile(join(exports.colmap, 'points3D.txt'), text.points3DTxt);
+  }
+}
+
+function humanReport(frames: LocalizedFrame[], keyframes: [number, number], baselineText: string): string {
+  const nameWidth = Math.max(4, ...frames.map((f) => f.name.length));
+  const lines = [
+    `camera poses (camToWorld, OpenCV axes; world = keyframe ${keyframes[0]}'s camera, keyframe ${keyframes[1]} at distance ${baselineText})`,
+    `${'#'.padStart(4)}  ${'name'.padEnd(nameWidth)}  ${'centre x, y, z'.padEnd(30)}  rotation  note`,
+  ];
+  for (const f of frames) {
+    const c = translationOf(f.camToWorld).map((x) => x.toFixed(4).padStart(9)).join(' ');
+    const note = f.role === 'keyframe-a' ? 'keyframe A' : f.role === 'keyframe-b' ? 'keyframe B' : f.degenerate ? 'DEGENERATE (rays near-parallel)' : '';
+    lines.push(`${String(f.index).padStart(4)}  ${f.name.padEnd(nameWidth)}  ${c}  ${summarizePose(f.camToWorld).rotationDeg.toFixed(2).padStart(7)}°  ${note}`);
+  }
+  const degenerate = frames.filter((f) => f.degenerate).length;
+  if (degenerate > 0) lines.push(`${degenerate} frame(s) degenerate: their positions are unreliable (frames on the line through the keyframes)`);
+  return `${lines.join('\n')}\n`;
+}
+
+export const command: CliCommand = {
+  name: 'localize',
+  summary: 'camera pose of every video frame / image against two keyframes (streaming, keyframe token cache)',
+  usage,
+  async run(argv) {
+    let parsed;
+    try {
+      parsed = parseArgs({
+        args: argv,
+        allowPositionals: true,
+        options: {
+          model: { type: 'string' },
+          res: { type: 'string', default: '512' },
+          keyframes: { type: 'string', default: 'first,last' },
+          seq: { type: 'boolean', default: false },
+          baseline: { type: 'string' },
+          frames: { type: 'string' },
+          fps: { type: 'string' },
+          json: { type: 'boolean', default: false },
+          tum: { type: 'string' },
+          colmap: { type: 'string' },
+          'poses-json': { type: 'string' },
+          'frames-out': { type: 'string' },
+          threads: { type: 'string' },
+          quiet: { type: 'boolean', default: false },
+        },
+      });
+    } catch (e) {
+      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r localize --help)`, 2);
+    }
+    const { values, positionals } = parsed;
+    if (positionals.length !== 1) throw new CliError('expected one FRAMES_DIR_OR_VIDEO: reloc3r localize FRAMES --model PATH', 2);
+    if (!values.model) throw new CliError('--model is required (a model.safetensors path, a URL, or Reloc3r-512)', 2);
+    const resolution = parseRes(values.res);
+    const baseline = parseBaseline(values.baseline);
+    const sampling = parseSampling(values);
+    const numThreads = values.threads === undefined ? undefined : Number(values.threads);
+    if (numThreads !== undefined && !(Number.isInteger(numThreads) && numThreads > 0)) {
+      throw new CliError(`--threads must be a positive integer, got '${values.threads}'`, 2);
+    }
+    const say = values.quiet ? () => undefined : log;
+
+    const tStart = performance.now();
+    const input = await openFrameInput(positionals[0], { sampling, outDir: values['frames-out'] });
+    const controller = new AbortController();
+    const onSigint = (): void => controller.abort(new CliError('cancelled', 130));
+    try {
+      if (input.kind === 'images' && (values.frames !== undefined || values.fps !== undefined)) {
+        throw new CliError('--frames / --fps sample a video; a folder of images is used whole (every image, in name order)', 2);
+      }
+      if (input.frames.length < 2) {
+        throw new CliError(`${positionals[0]} gives ${input.frames.length} frame(s): localization needs at least 2 (two keyframes)`);
+      }
+      const keyframes = parseKeyframes(values.keyframes, input.frames.length);
+      const source = await resolveCheckpointNode(values.model, { onProgress: progressPrinter() });
+      if (source.notice) log(source.notice);
+      const loaded = await loadModelNode(source, { numThreads });
+      const sizes = new Map<number, [number, number]>();
+      const frameSource: LocalizeFrameSource = {
+        count: input.frames.length,
+        name: (i) => input.frames[i].name,
+        async getFrame(i) {
+          const px = await decodeImageFile(input.frames[i].path);
+          sizes.set(i, [px.width, px.height]);
+          return preprocessImage(px, resolution);
+        },
+      };
+      const what = input.kind === 'video' ? `${input.frames.length} of ${input.sourceFrameCount} video frames` : `${input.frames.length} images`;
+      say(`localizing ${what} against keyframes ${keyframes[0]} (${input.frames[keyframes[0]].name}) and ${keyframes[1]} (${input.frames[keyframes[1]].name}), ${values.seq ? 'seq' : 'pair'} mode, ${resolution}`);
+      process.once('SIGINT', onSigint);
+      const results: LocalizedFrame[] = [];
+      const tRun = performance.now();
+      try {
+        for await (const frame of localizeSequence(loaded.model, frameSource, {
+          keyframes,
+          baseline,
+          sequential: values.seq,
+          signal: controller.signal,
+          onProgress: (p) => say(progressLine(p)),
+        })) {
+          results.push(frame);
+        }
+      } finally {
+        await loaded.model.dispose();
+      }
+      const tEnd = performance.now();
+      const frames = [...results].sort((a, b) => a.index - b.index);
+      await writeExports({ tum: values.tum, colmap: values.colmap, posesJson: values['poses-json'] }, input, frames, sizes);
+      const baselineText = baseline === undefined ? '1 (unit baseline, no metric scale)' : `${baseline} m`;
+      const queries = frames.filter((f) => f.role === 'query');
+      if (values.json) {
+        writeJson({
+          frames: frames.map((f) => ({
+            index: f.index,
+            name: f.name,
+            sourceIndex: input.frames[f.index].sourceIndex,
+            role: f.role,
+            camToWorld: f.camToWorld,
+            degenerate: f.degenerate,
+            conditioning: f.conditioning,
+            database: f.database,
+          })),
+          keyframes,
+          mode: values.seq ? 'seq' : 'pair',
+          baseline: baseline ?? 1,
+          baselineUnit: baseline === undefined ? 'unit' : 'metres',
+          degenerateFrames: frames.filter((f) => f.degenerate).length,
+          input: {
+            kind: input.kind,
+            source: input.source,
+            sourceFrameCount: input.sourceFrameCount,
+            ...(input.video ? { fps: input.video.fps, codec: input.video.codec } : {}),
+          },
+          model: source.label,
+          config: loaded.configFrom,
+          resolution,
+          dtype: 'fp32',
+          backend: `${loaded.model.info.runtime}/${loaded.model.info.backend}`,
+          timingsMs: {
+            sessionCreate: loaded.sessionCreateMs,
+            keyframes: frames.filter((f) => f.role !== 'query').reduce((s, f) => s + f.timingsMs.total, 0),
+            queryMedian: median(queries.map((f) => f.timingsMs.total)),
+            localize: tEnd - tRun,
+            total: tEnd - tStart,
+          },
+        });
+      } else {
+        process.stdout.write(humanReport(frames, keyframes, baselineText));
+      }
+      const perFrame = median(queries.map((f) => f.timingsMs.total));
+      say(`done: ${frames.length} frames in ${fmtMs(tEnd - tRun)}${perFrame === null ? '' : ` (${fmtMs(perFrame)} per query frame)`}`);
+      return 0;
+    } finally {
+      process.removeListener('SIGINT', onSigint);
+      await input.cleanup();
+    }
+  },
+};
