@@ -156,6 +156,16 @@ describe.each(['opfs', 'cache-storage'] as BrowserBackend[])('browser weights ca
     expect(await inWorker({ op: 'hit', backend, chunkBytes: CHUNK })).toMatchObject({ found: true, sha256: goldenSha });
   });
 
+  it('two concurrent loads (two tabs) share one download through the Web Locks API', async () => {
+    const [a, b] = await Promise.all([
+      ensureModel(MODEL, await open(), { source: { endpoint } }),
+      ensureModel(MODEL, await open(), { source: { endpoint } }),
+    ]);
+    expect([a.fromCache, b.fromCache].sort()).toEqual([false, true]);
+    expect((await control.requests()).filter((r) => r.method === 'GET' && r.path.endsWith('model.safetensors'))).toHaveLength(1);
+    expect(await inWorker({ op: 'hit', backend, chunkBytes: CHUNK })).toMatchObject({ found: true, sha256: goldenSha });
+  });
+
   it('rejects an HTML page instead of the checkpoint and caches nothing', async () => {
     await control.faults([{ file: 'model.safetensors', notCheckpoint: 'html-as-binary' }]);
     const e = await ensureModel(MODEL, await open(), { source: { endpoint } }).catch((x: unknown) => x);

@@ -369,6 +369,13 @@ export class BrowserWeightsCache implements WeightsCache {
     return out;
   }
 
+  /** Exclusive per-model lock across tabs and workers of this origin (Web Locks API; a no-op where absent). */
+  async withLock<T>(model: string, fn: () => Promise<T>, signal?: AbortSignal): Promise<T> {
+    const locks = typeof navigator !== 'undefined' ? navigator.locks : undefined;
+    if (!locks) return fn();
+    return locks.request(`reloc3r-weights:${model}`, { mode: 'exclusive', signal }, () => fn()) as Promise<T>;
+  }
+
   /** Asks the browser not to evict the cache under storage pressure (may be refused silently). */
   static async requestPersistence(): Promise<boolean> {
     return (await navigator.storage?.persist?.()) ?? false;

@@ -60,6 +60,11 @@ export interface WeightsCache {
   /** Deletes everything cached for the model, partial downloads included. */
   remove(model: string): Promise<void>;
   list(): Promise<CachedModelInfo[]>;
+  /**
+   * Optional: runs `fn` while holding an exclusive lock on the model (so two tabs do not download into the
+   * same files at once). The browser cache implements it with the Web Locks API.
+   */
+  withLock?<T>(model: string, fn: () => Promise<T>, signal?: AbortSignal): Promise<T>;
 }
 
 /** Model ids and file names become folder/file names: keep them to a safe alphabet. */

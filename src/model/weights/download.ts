@@ -142,6 +142,9 @@ function retryAfterMs(res: Response): number | null {
   return Number.isFinite(t) ? Math.max(0, t - Date.now()) : null;
 }
 
+/** A browser that knows it has no network (navigator.onLine false); Node has no such signal. */
+const isOffline = (): boolean => (globalThis as { navigator?: { onLine?: boolean } }).navigator?.onLine === false;
+
 const isStrongEtag = (e: string | null): e is string => !!e && !e.startsWith('W/');
 
 /** Speed over a sliding window, and the progress event. */
@@ -235,6 +238,7 @@ export async function downloadToTarget(url: string, target: DownloadTarget, opti
         res = await fetchFn(url, { headers, signal, cache: 'no-store', redirect: 'follow' });
       } catch (e) {
         if (signal?.aborted || isAbortError(e)) throw abortError(url, signal);
+        if (isOffline()) throw new WeightsError('network', `cannot download ${url}: this device is offline`, url, undefined, { cause: e });
         throw new Retryable(`cannot reach ${url}: ${e instanceof Error ? e.message : String(e)}`, null, { cause: e });
       }
       if (res.status === 404 || res.status === 410) {
@@ -425,6 +429,7 @@ export async function fetchOptionalFile(
     } catch (e) {
       if (e instanceof WeightsError) throw e;
       if (options.signal?.aborted || isAbortError(e)) throw abortError(url, options.signal);
+      if (isOffline()) throw new WeightsError('network', `cannot fetch ${url}: this device is offline`, url, undefined, { cause: e });
       retry = e instanceof Error ? e.message : String(e);
     }
     if (attempt >= maxRetries) throw new WeightsError('network', `cannot fetch ${url}: ${retry}`, url);

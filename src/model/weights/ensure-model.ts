@@ -81,6 +81,18 @@ export async function ensureModel(id: ModelId, cache: WeightsCache, options: Ens
     const hit = await loadCachedModel(id, cache);
     if (hit) return hit;
   }
+  if (!cache.withLock) return fetchModel(id, cache, options);
+  // Another tab/worker may be downloading the same model: wait for it, then look at the cache again.
+  return cache.withLock(id, async () => {
+    if (!options.force) {
+      const hit = await loadCachedModel(id, cache);
+      if (hit) return hit;
+    }
+    return fetchModel(id, cache, options);
+  }, options.signal);
+}
+
+async function fetchModel(id: ModelId, cache: WeightsCache, options: EnsureModelOptions): Promise<EnsuredModel> {
   const entry = MODEL_CATALOG[id];
   const base = modelBaseUrl(id, options.source);
   const common = {
