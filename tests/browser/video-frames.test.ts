@@ -207,13 +207,18 @@ describe('edit lists', () => {
   it('h264-editlist.mp4 (stream copy from 0.35 s): 33 frames like ffmpeg, frame k shows source frame k + 4', async () => {
     const reference = await commands.ffmpegFrames('tests/fixtures/video/h264-editlist.mp4', [0, 16, 32]);
     expect(reference.frameCount).toBe(33);
-    const result = await collect(await fixtureFile('h264-editlist.mp4'), [0, 16, 32]);
-    expect(result.frameCount).toBe(33);
-    for (let i = 0; i < 3; i++) {
-      const mine = await rgba(result.frames[i].image);
-      expect(Math.abs(meanRgb(mine.data) - expectedGrey(result.frames[i].index + 4))).toBeLessThan(2.5);
-      expect(diff(mine.data, (await rgba(pngBlob(reference.pngBase64[i]))).data).mean).toBeLessThan(0.5);
-      result.frames[i].image.close();
+    for (const decoder of ['webcodecs', 'media-element'] as const) {
+      const result = await collect(await fixtureFile('h264-editlist.mp4'), [0, 1, 16, 31, 32], { decoder });
+      expect(result.frameCount).toBe(33);
+      for (const frame of result.frames) {
+        const mine = await rgba(frame.image);
+        const grey = meanRgb(mine.data);
+        expect(Math.abs(grey - expectedGrey(frame.index + 4)), `${decoder} frame ${frame.index}: grey ${grey}`).toBeLessThan(2.5);
+        if (decoder === 'webcodecs' && [0, 16, 32].includes(frame.index)) {
+          expect(diff(mine.data, (await rgba(pngBlob(reference.pngBase64[[0, 16, 32].indexOf(frame.index)]))).data).mean).toBeLessThan(0.5);
+        }
+        frame.image.close();
+      }
     }
   });
 });

@@ -4,9 +4,9 @@
  * copy the shown frame into an ImageBitmap at videoWidth x videoHeight (display size, rotation applied).
  *
  * Accuracy trade-off: the frame count and frame times still come from demuxing the file (exact), so the
- * indices are the reference's; the seek lands in the middle of each frame's display interval, which selects
- * the right frame as long as the element's timeline matches the container timestamps (true for the mp4/webm
- * files tested, which start at 0). It is slower than WebCodecs (each seek decodes from the previous key frame)
+ * indices are the reference's; the seek lands in the middle of each frame's display interval (timed from the
+ * first shown frame), which selects the right frame as long as the element's timeline runs like the container
+ * timestamps from there (true for the mp4/webm files tested, an edit-listed mp4 included). It is slower than WebCodecs (each seek decodes from the previous key frame)
  * and the pixels are the media pipeline's, which may differ from the WebCodecs path by a level or two.
  */
 import { FrameInputError, abortError, throwIfAborted } from './frame-input-error.ts';

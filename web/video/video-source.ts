@@ -316,9 +316,12 @@ async function* elementFrames(
   for (let position = 0; position < indices.length; position++) {
     const index = indices[position];
     throwIfAborted(options.signal);
-    // Middle of the frame's display interval: robust to rounding of the element's clock.
-    const start = info.frameTimestamps[index];
-    const end = index + 1 < info.frameCount ? info.frameTimestamps[index + 1] : start + info.frameDurations[index];
+    // Middle of the frame's display interval, robust to rounding of the element's clock. The element's
+    // timeline starts at the first shown frame (FFmpeg's demuxer moves an edit list's start to 0), so times
+    // are taken relative to frame 0.
+    const origin = info.frameTimestamps[0];
+    const start = info.frameTimestamps[index] - origin;
+    const end = (index + 1 < info.frameCount ? info.frameTimestamps[index + 1] : info.frameTimestamps[index] + info.frameDurations[index]) - origin;
     const image = await reader.frameAt(end > start ? (start + end) / 2 : start, options.signal);
     yield await finishFrame(image, index, position, info, options, indices.length);
   }
