@@ -106,6 +106,35 @@ describe('Reloc3rModel behaviour', () => {
     }
   });
 
+  it('loads from a range reader, reading each byte of the file at most once and no header bytes', async () => {
+    const reads: [number, number][] = [];
+    const reader = {
+      read: async (offset: number, length: number) => {
+        reads.push([offset, length]);
+        return bytes.slice(offset, offset + length);
+      },
+    };
+    const m = await Reloc3rModel.create({
+      runtime: ortNodeRuntime,
+      config,
+      header: parseSafetensorsHeader(bytes, bytes.byteLength),
+      weights: reader,
+      debugOutputs: true,
+    });
+    const err = await measureParity(m, cases.get('case-512x384-vs-512x288')!);
+    expect(err.rot9).toBeLessThanOrEqual(1e-5);
+    expect(err.t).toBeLessThanOrEqual(1e-5);
+    const header = parseSafetensorsHeader(bytes, bytes.byteLength);
+    const total = reads.reduce((a, [, n]) => a + n, 0);
+    expect(total).toBe(bytes.byteLength - header.dataStart); // golden tensors are contiguous: every data byte once
+    expect(Math.min(...reads.map(([o]) => o))).toBe(header.dataStart);
+    await m.dispose();
+    const short = { read: async (offset: number, length: number) => bytes.slice(offset, offset + length - 1) };
+    await expect(
+      Reloc3rModel.create({ runtime: ortNodeRuntime, config, header, weights: short }),
+    ).rejects.toThrow(/read \d+ of \d+ bytes/);
+  });
+
   it.each([
     ['F16', toF16, fromF16],
     ['BF16', toBf16, fromBf16],

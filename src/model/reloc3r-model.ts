@@ -17,20 +17,32 @@ import { type RopeTables, ropeTables } from './rope.ts';
 import type { SafetensorsHeader } from './safetensors.ts';
 import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, Tensor } from './runtime/types.ts';
 
+/**
+ * Random access to the checkpoint file: `length` bytes from `offset` (e.g. a Node file handle, or
+ * `Blob.slice().arrayBuffer()` on a cached/picked file). Each session's byte ranges are read just before
+ * that session is created and dropped after, so the whole file is never in memory at once.
+ */
+export interface WeightsRangeReader {
+  read(offset: number, length: number): Promise<Uint8Array>;
+}
+
+/** The checkpoint bytes: the whole file in memory, a URL (onnxruntime-web fetches it), or a range reader. */
+export type WeightsSource = Uint8Array | string | WeightsRangeReader;
+
 export interface Reloc3rModelOptions {
   runtime: OrtRuntime;
   config: Reloc3rConfig;
   /** Parsed header of the safetensors file (validated against `config` here). */
   header: SafetensorsHeader;
-  /** The whole safetensors file in memory, or (onnxruntime-web) its URL for ORT to fetch. */
-  weights: Uint8Array | string;
+  /** The whole safetensors file in memory, (onnxruntime-web) its URL for ORT to fetch, or a range reader. */
+  weights: WeightsSource;
   /** Default: the runtime's first backend ('cpu' for onnxruntime-node, 'wasm' for onnxruntime-web). */
   backend?: Backend;
   /** onnxruntime-node intra-op threads. */
   numThreads?: number;
   /** Activation dtype; 'float32' (default) is the reference for parity. */
   computeType?: ComputeType;
-  /** Default: 'ranges' for bytes (each session gets only its tensors), 'whole-file' for a URL. */
+  /** Default: 'ranges' for bytes and readers (each session gets only its tensors), 'whole-file' for a URL. */
   layout?: WeightLayoutKind;
   /** Name of the external file as written into the graphs. Default 'model.safetensors'. */
   weightsFileName?: string;
@@ -76,15 +88,23 @@ export interface Reloc3rModelInfo {
   decoder: { nodes: number; modelBytes: number; externalParts: number };
 }
 
-function externalData(graph: BuiltGraph, weights: Uint8Array | string, kind: WeightLayoutKind): ExternalDataEntry[] {
-  return graph.layout.parts.map((part) => {
+async function externalData(graph: BuiltGraph, weights: WeightsSource, kind: WeightLayoutKind): Promise<ExternalDataEntry[]> {
+  const entries: ExternalDataEntry[] = [];
+  for (const part of graph.layout.parts) {
+    const [s, e] = part.fileRange;
     if (typeof weights === 'string') {
       if (kind !== 'whole-file') throw new Error("weights given as a URL need layout 'whole-file'");
-      return { path: part.path, data: weights };
+      entries.push({ path: part.path, data: weights });
+    } else if (weights instanceof Uint8Array) {
+      entries.push({ path: part.path, data: kind === 'whole-file' ? weights : weights.subarray(s, e) });
+    } else {
+      if (kind !== 'ranges') throw new Error("weights given as a range reader need layout 'ranges'");
+      const data = await weights.read(s, e - s);
+      if (data.byteLength !== e - s) throw new Error(`weights: read ${data.byteLength} of ${e - s} bytes at offset ${s} (truncated file?)`);
+      entries.push({ path: part.path, data });
     }
-    const [s, e] = part.fileRange;
-    return { path: part.path, data: kind === 'whole-file' ? weights : weights.subarray(s, e) };
-  });
+  }
+  return entries;
 }
 
 function floatData(t: Tensor): Float32Array {
@@ -116,7 +136,7 @@ export class Reloc3rModel {
     const kind: WeightLayoutKind = opts.layout ?? (typeof opts.weights === 'string' ? 'whole-file' : 'ranges');
     const computeType = opts.computeType ?? 'float32';
     const checkpoint: Checkpoint = validateCheckpoint(opts.header, config);
-    if (typeof opts.weights !== 'string') {
+    if (opts.weights instanceof Uint8Array) {
       const end = Math.max(...[...checkpoint.tensors.values()].map((t) => t.fileRange[1]));
       if (opts.weights.byteLength < end) {
         throw new Error(`weights hold ${opts.weights.byteLength} bytes but the header describes ${end}`);
@@ -131,12 +151,12 @@ export class Reloc3rModel {
     const sessionConfig = { backend, numThreads: opts.numThreads };
     // One graph at a time: its protobuf can be dropped once its session exists.
     const encGraph = buildEncoderGraph(config, checkpoint, graphOpts);
-    const encoder = await runtime.createSession(encGraph.model, externalData(encGraph, opts.weights, kind), sessionConfig);
+    const encoder = await runtime.createSession(encGraph.model, await externalData(encGraph, opts.weights, kind), sessionConfig);
     let decoder: InferenceSession;
     let decGraph: BuiltGraph;
     try {
       decGraph = buildDecoderGraph(config, checkpoint, graphOpts);
-      decoder = await runtime.createSession(decGraph.model, externalData(decGraph, opts.weights, kind), sessionConfig);
+      decoder = await runtime.createSession(decGraph.model, await externalData(decGraph, opts.weights, kind), sessionConfig);
     } catch (err) {
       await encoder.release();
       throw err;
