@@ -130,6 +130,8 @@ describe.each(['opfs', 'cache-storage'] as BrowserBackend[])('browser weights ca
     expect(gets[0].dropped).toBe(true);
     expect(gets[1]).toMatchObject({ status: 206 });
     expect(Number(/^bytes=(\d+)-$/.exec(gets[1].range ?? '')?.[1])).toBeGreaterThan(0);
+    // Cross-origin from the page: a single-range Range header is CORS-safelisted, so no preflight (no If-Range).
+    expect((await control.requests()).filter((r) => r.method === 'OPTIONS')).toEqual([]);
     const hit = await inWorker({ op: 'hit', backend, chunkBytes: CHUNK });
     expect(hit).toMatchObject({ found: true, sha256: goldenSha });
   });

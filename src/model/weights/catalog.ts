@@ -94,11 +94,14 @@ export function modelSourceFromEnv(env: Readonly<Record<string, string | undefin
   return source;
 }
 
-/** The one command that turns a legacy .pth into the files this app reads (needs Python with torch + safetensors). */
+/**
+ * The one command that turns a legacy .pth into the model.safetensors this app reads
+ * (needs Python with `pip install torch safetensors`; clone() because save_file refuses shared storages).
+ */
 export function legacyConversionCommand(id: ModelId): string {
   const pth = MODEL_CATALOG[id].legacyPthFile;
   return (
     `python -c "import torch,safetensors.torch as st; sd=torch.load('${pth}',map_location='cpu',weights_only=True); ` +
-    `sd=sd.get('model',sd); st.save_file({k:v.contiguous() for k,v in sd.items()},'model.safetensors')"`
+    `sd=sd.get('model',sd); st.save_file({k:v.clone().contiguous() for k,v in sd.items()},'model.safetensors')"`
   );
 }

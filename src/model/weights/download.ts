@@ -80,7 +80,11 @@ export interface DownloadOptions {
   /** First backoff delay, doubled per consecutive failure. Default 1000 ms. */
   retryDelayMs?: number;
   maxRetryDelayMs?: number;
-  /** Send If-Range on resume (default true). The ETag of a 206 is compared in any case. */
+  /**
+   * Send If-Range on resume. Default: yes, except for a cross-origin URL in a browser, where If-Range (not a
+   * CORS-safelisted header) would add a preflight that a CDN may refuse; a single `Range: bytes=N-` is safelisted.
+   * The ETag and size of a 206 are compared with the stored ones in any case.
+   */
   ifRange?: boolean;
   headers?: Record<string, string>;
   fetch?: FetchLike;
@@ -144,6 +148,16 @@ function retryAfterMs(res: Response): number | null {
 
 /** A browser that knows it has no network (navigator.onLine false); Node has no such signal. */
 const isOffline = (): boolean => (globalThis as { navigator?: { onLine?: boolean } }).navigator?.onLine === false;
+
+function isCrossOriginInBrowser(url: string): boolean {
+  const origin = (globalThis as { location?: { origin?: string } }).location?.origin;
+  if (!origin || origin === 'null') return false;
+  try {
+    return new URL(url, origin).origin !== origin;
+  } catch {
+    return false;
+  }
+}
 
 const isStrongEtag = (e: string | null): e is string => !!e && !e.startsWith('W/');
 
@@ -227,7 +241,7 @@ export async function downloadToTarget(url: string, target: DownloadTarget, opti
     if (offset > 0 && prev) {
       headers.set('Range', `bytes=${offset}-`);
       const validator = isStrongEtag(prev.etag) ? prev.etag : prev.lastModified;
-      if ((options.ifRange ?? true) && validator) headers.set('If-Range', validator);
+      if ((options.ifRange ?? !isCrossOriginInBrowser(url)) && validator) headers.set('If-Range', validator);
     }
     requests++;
     meter.reset();
