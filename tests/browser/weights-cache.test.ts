@@ -142,6 +142,7 @@ describe.each(['opfs', 'cache-storage'] as BrowserBackend[])('browser weights ca
       if (loaded > 3 * CHUNK + 1_000_000) kill();
     });
     expect(killed.op).toBe('progress');
+    await new Promise((r) => setTimeout(r, 300)); // let storage operations already handed to the browser settle
     const partial = (await (await open()).list())[0];
     expect(partial).toMatchObject({ model: MODEL, complete: false });
     expect(partial.bytes).toBeGreaterThanOrEqual(3 * CHUNK);
