@@ -1,3 +1,6 @@
-// App entry. The pair and video modes mount here (see issues 5 and 6).
-const app = document.getElementById('app');
-if (app) app.dataset.ready = 'true';
+// App entry: the pair app (issue 5). Video mode (issue 6) lives in web/video/.
+import './styles.css';
+import { startApp } from './app.ts';
+
+const root = document.getElementById('app');
+if (root) startApp(root);

@@ -10,7 +10,7 @@
  * values are kept (opaque pixels are exact either way).
  */
 import { checkDecodedSize, ImageDecodeError } from './image-errors.ts';
-import { checkEncodedImage } from './image-format.ts';
+import { checkEncodedImage, type ImageFormat } from './image-format.ts';
 import type { DecodedPixels } from './preprocess.ts';
 
 /** Decoded image in RGBA (alpha ignored by preprocessing), orientation applied. */
@@ -61,8 +61,11 @@ function readUnpremultiplied(bitmap: ImageBitmap): Uint8ClampedArray | null {
   }
 }
 
-/** Decodes an image Blob/File (JPEG, PNG, WebP, GIF first frame). `name` defaults to the File's name. */
-export async function decodeImageBlob(blob: Blob, name?: string): Promise<BrowserDecodedImage> {
+/**
+ * Decodes an image Blob/File (JPEG, PNG, WebP, GIF first frame; `formats` may add e.g. AVIF). `name` defaults to
+ * the File's name.
+ */
+export async function decodeImageBlob(blob: Blob, name?: string, formats?: readonly ImageFormat[]): Promise<BrowserDecodedImage> {
   const label = name ?? (typeof File !== 'undefined' && blob instanceof File ? blob.name : undefined);
   let bytes: Uint8Array;
   try {
@@ -70,7 +73,7 @@ export async function decodeImageBlob(blob: Blob, name?: string): Promise<Browse
   } catch (e) {
     throw new ImageDecodeError('unreadable', { name: label, cause: messageOf(e) });
   }
-  checkEncodedImage(bytes, label);
+  checkEncodedImage(bytes, label, formats);
   let bitmap: ImageBitmap;
   try {
     bitmap = await createImageBitmap(blob, {

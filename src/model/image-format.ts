@@ -10,6 +10,9 @@ export type ImageFormat = 'jpeg' | 'png' | 'webp' | 'gif' | 'heic' | 'avif' | 't
 /** Formats both decoders accept. */
 export const SUPPORTED_FORMATS: readonly ImageFormat[] = ['jpeg', 'png', 'webp', 'gif'];
 
+/** What the browser app accepts: the shared formats plus AVIF, which Chromium, Firefox and Safari decode. */
+export const BROWSER_APP_FORMATS: readonly ImageFormat[] = [...SUPPORTED_FORMATS, 'avif'];
+
 const HEIF_BRANDS = new Set(['heic', 'heix', 'hevc', 'hevx', 'heim', 'heis', 'hevm', 'hevs', 'mif1', 'msf1', 'mif2']);
 const AVIF_BRANDS = new Set(['avif', 'avis']);
 
@@ -106,11 +109,11 @@ const FORMAT_NAMES: Partial<Record<ImageFormat, string>> = {
  * Classifies encoded bytes and throws the shared ImageDecodeError for anything either decoder would treat
  * differently: not an image, unsupported format (HEIC with its own advice), truncated file.
  */
-export function checkEncodedImage(bytes: Uint8Array, name?: string): ImageFormat {
+export function checkEncodedImage(bytes: Uint8Array, name?: string, accepted: readonly ImageFormat[] = SUPPORTED_FORMATS): ImageFormat {
   const format = sniffImageFormat(bytes);
   if (format === 'unknown') throw new ImageDecodeError('not-an-image', { name });
   if (format === 'heic') throw new ImageDecodeError('heic-unsupported', { name });
-  if (!SUPPORTED_FORMATS.includes(format)) {
+  if (!accepted.includes(format)) {
     throw new ImageDecodeError('unsupported-format', { name, format: FORMAT_NAMES[format] ?? format });
   }
   const complete = format === 'jpeg' ? jpegIsComplete(bytes)

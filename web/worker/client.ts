@@ -1,0 +1,90 @@
+/**
+ * Page side of the worker protocol: numbers requests, forwards every worker event to one listener, resolves
+ * image inspections as promises, and replaces a worker that died (reporting it, never silently).
+ */
+import type { InspectImageRequest, WorkerErrorEvent, WorkerEvent, WorkerRequest } from './protocol.ts';
+
+type WithoutId<T> = T extends { requestId: number } ? Omit<T, 'requestId'> : never;
+export type ClientRequest = WithoutId<Exclude<WorkerRequest, { type: 'cancel' }>>;
+
+export type ImageInfoEvent = Extract<WorkerEvent, { type: 'image-info' }>;
+
+export class ImageInspectError extends Error {
+  constructor(readonly event: WorkerErrorEvent) {
+    super(event.message);
+    this.name = 'ImageInspectError';
+  }
+}
+
+export interface InferenceClientOptions {
+  createWorker: () => Worker;
+  onEvent: (event: WorkerEvent) => void;
+  /** The worker failed outside any request (script error, crash); a fresh one has been started. */
+  onCrash: (message: string) => void;
+}
+
+export class InferenceClient {
+  private worker: Worker;
+  private nextId = 1;
+  private readonly inspections = new Map<number, { resolve: (e: ImageInfoEvent) => void; reject: (e: Error) => void }>();
+
+  constructor(private readonly options: InferenceClientOptions) {
+    this.worker = this.start();
+  }
+
+  private start(): Worker {
+    const w = this.options.createWorker();
+    w.onmessage = (ev: MessageEvent<WorkerEvent>) => this.dispatch(ev.data);
+    w.onerror = (ev: ErrorEvent) => {
+      ev.preventDefault();
+      this.crash(`the inference worker failed: ${ev.message || 'unknown error (could not load its script?)'}`);
+    };
+    w.onmessageerror = () => this.crash('a message from the inference worker could not be read');
+    return w;
+  }
+
+  private crash(message: string): void {
+    this.worker.terminate();
+    for (const p of this.inspections.values()) p.reject(new Error(message));
+    this.inspections.clear();
+    this.worker = this.start();
+    this.options.onCrash(message);
+  }
+
+  private dispatch(ev: WorkerEvent): void {
+    if (ev.type === 'image-info' || (ev.type === 'error' && ev.requestId !== null && this.inspections.has(ev.requestId))) {
+      const p = this.inspections.get(ev.requestId as number);
+      if (p) {
+        this.inspections.delete(ev.requestId as number);
+        if (ev.type === 'image-info') p.resolve(ev);
+        else p.reject(new ImageInspectError(ev));
+        return;
+      }
+    }
+    this.options.onEvent(ev);
+  }
+
+  /** Sends a request; returns its id (events for it carry the same id). */
+  send(req: ClientRequest): number {
+    const requestId = this.nextId++;
+    const full = { ...req, requestId } as WorkerRequest;
+    this.worker.postMessage(full);
+    return requestId;
+  }
+
+  cancel(requestId: number): void {
+    this.worker.postMessage({ type: 'cancel', requestId } satisfies WorkerRequest);
+  }
+
+  /** Checks one image in the worker; rejects with ImageInspectError carrying the clear message. */
+  inspect(file: File, previewSize: number): Promise<ImageInfoEvent> {
+    return new Promise((resolve, reject) => {
+      const id = this.send({ type: 'inspect-image', file, previewSize } satisfies Omit<InspectImageRequest, 'requestId'>);
+      this.inspections.set(id, { resolve, reject });
+    });
+  }
+
+  dispose(): void {
+    this.worker.terminate();
+  }
+}

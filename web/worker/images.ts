@@ -1,0 +1,78 @@
+/**
+ * Image work of the inference worker (worker-safe: createImageBitmap, OffscreenCanvas, no DOM):
+ * - inspectImage: the checks a dropped file gets at once (format, HEIC, truncation, decodability, >= 16 px) and a
+ *   small preview bitmap for the thumbnail;
+ * - prepareImage: decode + the reference preprocessing for a run;
+ * - networkInputBitmap: the crop the network saw, rebuilt from its input tensor, for the 3D view's frusta.
+ */
+import { checkDecodedSize, ImageDecodeError } from '../../src/model/image-errors.ts';
+import { type BrowserDecodedImage, decodeImageBlob } from '../../src/model/image-decode-browser.ts';
+import { BROWSER_APP_FORMATS, checkEncodedImage } from '../../src/model/image-format.ts';
+import { preprocessImage, type PreprocessedImage, type PreprocessMode } from '../../src/model/preprocess.ts';
+
+export interface InspectedImage {
+  width: number;
+  height: number;
+  format: string;
+  preview: ImageBitmap;
+}
+
+function messageOf(e: unknown): string {
+  return e instanceof Error ? e.message : String(e);
+}
+
+export async function inspectImage(file: File, previewSize: number): Promise<InspectedImage> {
+  let bytes: Uint8Array;
+  try {
+    bytes = new Uint8Array(await file.arrayBuffer());
+  } catch (e) {
+    throw new ImageDecodeError('unreadable', { name: file.name, cause: messageOf(e) });
+  }
+  const format = checkEncodedImage(bytes, file.name, BROWSER_APP_FORMATS);
+  let bitmap: ImageBitmap;
+  try {
+    bitmap = await createImageBitmap(file, { imageOrientation: 'from-image' });
+  } catch (e) {
+    throw new ImageDecodeError('corrupt', { name: file.name, cause: messageOf(e) });
+  }
+  try {
+    const { width, height } = bitmap;
+    checkDecodedSize(width, height, file.name);
+    const scale = Math.min(1, previewSize / Math.max(width, height));
+    const preview = await createImageBitmap(bitmap, {
+      resizeWidth: Math.max(1, Math.round(width * scale)),
+      resizeHeight: Math.max(1, Math.round(height * scale)),
+      resizeQuality: 'high',
+    });
+    return { width, height, format, preview };
+  } finally {
+    bitmap.close();
+  }
+}
+
+/** Full decode (RGBA, orientation applied) for a run. */
+export function decodeForRun(file: File): Promise<BrowserDecodedImage> {
+  return decodeImageBlob(file, file.name, BROWSER_APP_FORMATS);
+}
+
+export function preprocessForRun(decoded: BrowserDecodedImage, name: string, mode: PreprocessMode): PreprocessedImage {
+  try {
+    return preprocessImage(decoded, mode);
+  } catch (e) {
+    throw e instanceof ImageDecodeError ? e.withName(name) : e;
+  }
+}
+
+/** The network's input (CHW in [-1, 1]) back as an 8-bit RGB bitmap: exactly the crop the network saw. */
+export async function networkInputBitmap(pre: PreprocessedImage): Promise<ImageBitmap> {
+  const { width, height, tensor } = pre;
+  const plane = width * height;
+  const rgba = new Uint8ClampedArray(plane * 4);
+  for (let i = 0; i < plane; i++) {
+    rgba[i * 4] = (tensor[i] * 0.5 + 0.5) * 255 + 0.5;
+    rgba[i * 4 + 1] = (tensor[plane + i] * 0.5 + 0.5) * 255 + 0.5;
+    rgba[i * 4 + 2] = (tensor[2 * plane + i] * 0.5 + 0.5) * 255 + 0.5;
+    rgba[i * 4 + 3] = 255;
+  }
+  return createImageBitmap(new ImageData(rgba, width, height));
+}

@@ -1,0 +1,332 @@
+/// <reference lib="webworker" />
+/**
+ * The inference worker: every ORT call, download, image decode and preprocessing of the app happens here, so the
+ * page never freezes. Speaks the protocol in protocol.ts. Model loads and runs go through one JobQueue (ORT
+ * rejects overlapping runs); image inspection and cache queries answer at once. Every failure becomes an `error`
+ * message, uncaught ones included: the worker never dies silently.
+ */
+import { CheckpointError } from '../../src/model/checkpoint.ts';
+import { ConfigError } from '../../src/model/config.ts';
+import { ImageDecodeError } from '../../src/model/image-errors.ts';
+import { estimateRelativePose } from '../../src/model/relative-pose.ts';
+import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
+import type { OrtRuntime } from '../../src/model/runtime/types.ts';
+import { BrowserWeightsCache, openBrowserWeightsCache } from '../../src/model/weights/cache-browser.ts';
+import { WeightsError } from '../../src/model/weights/errors.ts';
+import { weightIndexAsSafetensorsHeader } from '../../src/model/weights/tensor-index.ts';
+import { chooseBackend, probeWebGpu, wasmThreadCount, type GpuLike } from './backend-select.ts';
+import { decodeForRun, inspectImage, networkInputBitmap, preprocessForRun } from './images.ts';
+import { JobCancelled, JobQueue, type JobContext, type JobOutcome } from './job-queue.ts';
+import { ModelSourceError, resolveCatalogModel, resolveLocalFiles, type ResolvedCheckpoint } from './model-source.ts';
+import type {
+  Capabilities,
+  DownloadInfo,
+  ErrorCode,
+  LoadedModelInfo,
+  LoadModelRequest,
+  PairResultData,
+  ProgressStage,
+  RunBackend,
+  RunRequest,
+  WorkerEvent,
+  WorkerRequest,
+} from './protocol.ts';
+
+const scope = self as unknown as DedicatedWorkerGlobalScope;
+
+function post(event: WorkerEvent, transfer: Transferable[] = []): void {
+  scope.postMessage(event, transfer);
+}
+
+function messageOf(e: unknown): string {
+  return e instanceof Error ? e.message : String(e);
+}
+
+const threads = wasmThreadCount(scope.crossOriginIsolated, navigator.hardwareConcurrency);
+const probe = probeWebGpu((navigator as { gpu?: GpuLike }).gpu);
+const capabilities: Promise<Capabilities> = probe.then(({ capability }) => ({
+  webgpu: capability,
+  crossOriginIsolated: scope.crossOriginIsolated,
+  wasmThreads: threads,
+  hardwareConcurrency: navigator.hardwareConcurrency || 1,
+}));
+
+let runtimePromise: Promise<OrtRuntime> | null = null;
+/** ORT is imported lazily: its own chunk, which its pthread workers import without running this file. */
+function runtime(): Promise<OrtRuntime> {
+  runtimePromise ??= import('../../src/model/runtime/ort-web.ts').then((m) => m.createOrtWebRuntime({ numThreads: threads }));
+  return runtimePromise;
+}
+
+let cachePromise: Promise<BrowserWeightsCache> | null = null;
+function cache(): Promise<BrowserWeightsCache> {
+  cachePromise ??= openBrowserWeightsCache().catch((e: unknown) => {
+    cachePromise = null;
+    throw e;
+  });
+  return cachePromise;
+}
+
+interface LoadedModel {
+  model: Reloc3rModel;
+  info: LoadedModelInfo;
+}
+let current: LoadedModel | null = null;
+const queue = new JobQueue();
+
+class UserError extends Error {
+  constructor(readonly code: ErrorCode, message: string) {
+    super(message);
+  }
+}
+
+function progress(requestId: number, stage: ProgressStage, message: string, download?: DownloadInfo): void {
+  post({ type: 'progress', requestId, stage, message, download });
+}
+
+const fmtMB = (b: number): string => `${(b / 1e6).toFixed(1)} MB`;
+
+async function createModel(resolved: ResolvedCheckpoint, backend: RunBackend, dtype: 'fp32' | 'fp16'): Promise<Reloc3rModel> {
+  return Reloc3rModel.create({
+    runtime: await runtime(),
+    config: resolved.config,
+    header: weightIndexAsSafetensorsHeader(resolved.index),
+    weights: resolved.weightsUrl,
+    layout: 'whole-file',
+    backend,
+    computeType: dtype === 'fp16' ? 'float16' : 'float32',
+  });
+}
+
+async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<LoadedModelInfo> {
+  const caps = await capabilities;
+  const choice = chooseBackend(caps.webgpu, req.backend, req.dtype);
+  const id = req.requestId;
+  let resolved: ResolvedCheckpoint;
+  if (req.source.kind === 'catalog') {
+    const { model, server } = req.source;
+    progress(id, 'download', `Looking for ${model} in the cache…`);
+    resolved = await resolveCatalogModel(model, server, await cache(), {
+      signal: ctx.signal,
+      onProgress: (p) => {
+        const info: DownloadInfo = {
+          file: p.file, loaded: p.loaded, total: p.total, percent: p.percent, bytesPerSecond: p.bytesPerSecond,
+          etaSeconds: p.etaSeconds, resumedFrom: p.resumedFrom, attempt: p.attempt, done: p.done,
+        };
+        const resumed = p.resumedFrom > 0 ? ` (resumed at ${fmtMB(p.resumedFrom)})` : '';
+        progress(id, 'download', `Downloading ${model} ${p.file}${resumed}`, info);
+      },
+    });
+  } else {
+    progress(id, 'read-checkpoint', 'Reading the checkpoint header…');
+    resolved = await resolveLocalFiles(req.source.files);
+  }
+  try {
+    ctx.checkpoint();
+    if (current) {
+      // Free the old sessions before building new ones (two 1.7 GB models may not fit).
+      const old = current;
+      current = null;
+      await old.model.dispose();
+      post({ type: 'model-unloaded', requestId: id });
+    }
+    const t0 = performance.now();
+    let { backend, dtype } = choice;
+    let reason = choice.reason;
+    progress(id, 'sessions', `Creating ONNX Runtime sessions (${backend === 'webgpu' ? 'WebGPU' : 'WASM'}, ${dtype})…`);
+    let model: Reloc3rModel;
+    try {
+      model = await createModel(resolved, backend, dtype);
+    } catch (e) {
+      if (backend !== 'webgpu' || e instanceof CheckpointError || e instanceof ConfigError) throw e;
+      const why = `WASM because creating the WebGPU session failed (${messageOf(e).split('\n')[0]})`;
+      reason = reason ? `${reason}; ${why}` : why;
+      backend = 'wasm';
+      dtype = 'fp32';
+      progress(id, 'sessions', 'WebGPU failed; creating ONNX Runtime sessions on WASM…');
+      model = await createModel(resolved, backend, dtype);
+    }
+    if (ctx.signal.aborted) {
+      await model.dispose();
+      throw new JobCancelled();
+    }
+    const info: LoadedModelInfo = {
+      label: resolved.label,
+      source: resolved.source,
+      model: resolved.model,
+      backend,
+      dtype,
+      fallbackReason: reason,
+      wasmThreads: threads,
+      fromCache: resolved.fromCache,
+      origin: resolved.origin,
+      weightsFormat: resolved.index.format,
+      weightsBytes: resolved.weightsBytes,
+      configFrom: resolved.configFrom,
+      imageSize: resolved.imageSize,
+      notices: resolved.notices,
+      sessionMs: performance.now() - t0,
+      downloadedBytes: resolved.downloadedBytes,
+    };
+    current = { model, info };
+    return info;
+  } catch (e) {
+    if (e instanceof CheckpointError && resolved.configFrom === 'defaults') {
+      throw new UserError('model-load', `${messageOf(e)} (is this a non-default architecture? open its config.json together with the checkpoint)`);
+    }
+    throw e;
+  } finally {
+    resolved.revoke();
+  }
+}
+
+function tagImage(e: unknown, index: 0 | 1): unknown {
+  if (e instanceof ImageDecodeError) return Object.assign(e, { imageIndex: index });
+  return e;
+}
+
+async function runPair(req: RunRequest, ctx: JobContext): Promise<{ result: PairResultData; previews: [ImageBitmap, ImageBitmap] }> {
+  const loaded = current;
+  if (!loaded) throw new UserError('no-model', 'no model is loaded: load Reloc3r-224/512 or open a checkpoint first');
+  const id = req.requestId;
+  const t0 = performance.now();
+  progress(id, 'decode-images', 'Decoding the images…');
+  const decoded = await Promise.all(req.images.map((f, i) => decodeForRun(f).catch((e: unknown) => Promise.reject(tagImage(e, i as 0 | 1)))));
+  const t1 = performance.now();
+  ctx.checkpoint();
+  progress(id, 'preprocess', `Preprocessing (${req.resolution} mode)…`);
+  const pre = decoded.map((d, i) => {
+    try {
+      return preprocessForRun(d, req.images[i].name, req.resolution);
+    } catch (e) {
+      throw tagImage(e, i as 0 | 1);
+    }
+  });
+  const t2 = performance.now();
+  ctx.checkpoint();
+  progress(id, 'encode-1', 'Encoding image 1…');
+  let passes = 0;
+  const r = await estimateRelativePose(loaded.model, pre[0], pre[1], () => {
+    ctx.checkpoint();
+    passes++;
+    if (passes === 1) progress(id, 'encode-2', 'Encoding image 2…');
+    else progress(id, 'decode', 'Decoding the pair (cross-attention + pose heads)…');
+  });
+  ctx.checkpoint();
+  const previews = (await Promise.all(pre.map((p) => networkInputBitmap(p)))) as [ImageBitmap, ImageBitmap];
+  const t3 = performance.now();
+  const result: PairResultData = {
+    T_1from2: r.T_1from2,
+    T_2from1: r.T_2from1,
+    inputShape1: r.inputShape1,
+    inputShape2: r.inputShape2,
+    resolution: req.resolution,
+    backend: loaded.info.backend,
+    dtype: loaded.info.dtype,
+    model: loaded.info.label,
+    images: [
+      { name: req.images[0].name, width: decoded[0].width, height: decoded[0].height },
+      { name: req.images[1].name, width: decoded[1].width, height: decoded[1].height },
+    ],
+    timingsMs: {
+      decodeImages: t1 - t0,
+      preprocess: t2 - t1,
+      encode1: r.timingsMs.encode1,
+      encode2: r.timingsMs.encode2,
+      decode: r.timingsMs.decode,
+      total: t3 - t0,
+    },
+  };
+  return { result, previews };
+}
+
+function errorCodeOf(e: unknown, fallback: ErrorCode): ErrorCode {
+  if (e instanceof UserError) return e.code;
+  if (e instanceof ImageDecodeError) return e.code;
+  if (e instanceof WeightsError) return 'download';
+  if (e instanceof ModelSourceError || e instanceof ConfigError || e instanceof CheckpointError) return 'model-load';
+  return fallback;
+}
+
+function postError(requestId: number | null, e: unknown, fallback: ErrorCode): void {
+  const imageIndex = e instanceof ImageDecodeError ? (e as ImageDecodeError & { imageIndex?: 0 | 1 }).imageIndex : undefined;
+  let message = messageOf(e);
+  if (e instanceof WeightsError && e.code === 'storage') message = `weights cache: ${message}`;
+  post({ type: 'error', requestId, code: errorCodeOf(e, fallback), message, imageIndex });
+}
+
+function settle<T>(requestId: number, position: number, outcome: Promise<JobOutcome<T>>, onDone: (v: T) => void, fallback: ErrorCode): void {
+  if (position > 0) post({ type: 'queued', requestId, position });
+  void outcome.then((o) => {
+    if (o.status === 'done') onDone(o.value);
+    else if (o.status === 'cancelled') post({ type: 'cancelled', requestId, wasRunning: o.wasRunning });
+    else postError(requestId, o.error, fallback);
+  });
+}
+
+async function cacheReport(requestId: number): Promise<void> {
+  const c = await cache();
+  const entries = (await c.list()).map((m) => ({ model: m.model, bytes: m.bytes, complete: m.complete }));
+  const estimate = await BrowserWeightsCache.estimate().catch(() => null);
+  post({ type: 'cache', requestId, kind: c.kind, entries, usage: estimate?.usage ?? null, quota: estimate?.quota ?? null });
+}
+
+async function handle(req: WorkerRequest): Promise<void> {
+  switch (req.type) {
+    case 'load-model': {
+      const { position, outcome } = queue.add(req.requestId, (ctx) => loadModel(req, ctx));
+      settle(req.requestId, position, outcome, (info) => post({ type: 'model-loaded', requestId: req.requestId, info }), 'model-load');
+      return;
+    }
+    case 'run': {
+      const { position, outcome } = queue.add(req.requestId, (ctx) => runPair(req, ctx));
+      settle(
+        req.requestId, position, outcome,
+        ({ result, previews }) => post({ type: 'result', requestId: req.requestId, result, previews }, previews),
+        'inference',
+      );
+      return;
+    }
+    case 'cancel':
+      queue.cancel(req.requestId);
+      return;
+    case 'inspect-image': {
+      try {
+        const r = await inspectImage(req.file, req.previewSize);
+        post({ type: 'image-info', requestId: req.requestId, name: req.file.name, width: r.width, height: r.height, format: r.format, preview: r.preview }, [r.preview]);
+      } catch (e) {
+        postError(req.requestId, e, 'corrupt');
+      }
+      return;
+    }
+    case 'cache-info':
+      try {
+        await cacheReport(req.requestId);
+      } catch (e) {
+        postError(req.requestId, e, 'cache');
+      }
+      return;
+    case 'cache-remove':
+      try {
+        await (await cache()).remove(req.model);
+        await cacheReport(req.requestId);
+      } catch (e) {
+        postError(req.requestId, e, 'cache');
+      }
+      return;
+  }
+}
+
+scope.onmessage = (ev: MessageEvent<WorkerRequest>) => {
+  const req = ev.data;
+  handle(req).catch((e: unknown) => postError('requestId' in req ? req.requestId : null, e, 'internal'));
+};
+scope.onmessageerror = () => post({ type: 'error', requestId: null, code: 'internal', message: 'a message to the worker could not be read' });
+scope.addEventListener('error', (ev: ErrorEvent) => {
+  post({ type: 'error', requestId: null, code: 'internal', message: `worker error: ${ev.message}` });
+});
+scope.addEventListener('unhandledrejection', (ev: PromiseRejectionEvent) => {
+  post({ type: 'error', requestId: null, code: 'internal', message: `worker error: ${messageOf(ev.reason)}` });
+});
+
+void capabilities.then((c) => post({ type: 'ready', capabilities: c }));

@@ -1,0 +1,225 @@
+/**
+ * The typed message protocol between the page and the inference worker (both sides import this file).
+ *
+ * Page -> worker (`WorkerRequest`): every request but `cancel` carries a `requestId` chosen by the page; the
+ * worker's replies and progress events for it carry the same id.
+ *   load-model     get a model (cached / downloaded catalog model, or local checkpoint files) and create the sessions
+ *   inspect-image  check and measure one image file; answers `image-info` (with a preview bitmap) or `error`
+ *   run            both images -> decode, preprocess, encoder x2, decoder -> `result`
+ *   cancel         a queued job is dropped, a running one stops at its next checkpoint; either way `cancelled`
+ *   cache-info     what the weights cache holds -> `cache`
+ *   cache-remove   delete one model from the cache -> `cache`
+ *
+ * Worker -> page (`WorkerEvent`): `ready` (once, with the platform's capabilities), `queued`, `progress`,
+ * `model-loaded`, `model-unloaded`, `image-info`, `result`, `cancelled`, `cache`, `error`. Jobs that touch ORT (load-model, run) run
+ * one at a time in arrival order; inspect-image and the cache requests answer at once.
+ *
+ * Everything here is structured-clonable plain data (File and ImageBitmap included; bitmaps are transferred).
+ */
+import type { Mat4Rows } from '../../src/geometry/mat4.ts';
+import type { ModelId } from '../../src/model/weights/catalog.ts';
+
+export type BackendPreference = 'auto' | 'webgpu' | 'wasm';
+export type DtypePreference = 'fp32' | 'fp16';
+export type RunBackend = 'webgpu' | 'wasm';
+export type Resolution = 224 | 512;
+
+/** Where the weights come from: an HF-style endpoint (`<endpoint>/<repo>/resolve/main/`) or a plain folder URL. */
+export interface ModelServer {
+  kind: 'hub' | 'folder';
+  url: string;
+}
+
+export type ModelSourceSpec =
+  | { kind: 'catalog'; model: ModelId; server: ModelServer }
+  | { kind: 'files'; files: File[] };
+
+export interface WebGpuCapability {
+  available: boolean;
+  /** Why WebGPU is not used by 'auto' (no navigator.gpu, no adapter, a software adapter); null when it is. */
+  reason: string | null;
+  /** An adapter exists (it may still be a software fallback). */
+  hasAdapter: boolean;
+  isFallbackAdapter: boolean;
+  shaderF16: boolean;
+  /** "vendor architecture" of the adapter, e.g. "google swiftshader". */
+  adapterName: string | null;
+}
+
+export interface Capabilities {
+  webgpu: WebGpuCapability;
+  crossOriginIsolated: boolean;
+  /** WASM threads ORT will use (1 unless cross-origin isolated). */
+  wasmThreads: number;
+  hardwareConcurrency: number;
+}
+
+export interface LoadModelRequest {
+  type: 'load-model';
+  requestId: number;
+  source: ModelSourceSpec;
+  backend: BackendPreference;
+  dtype: DtypePreference;
+}
+
+export interface InspectImageRequest {
+  type: 'inspect-image';
+  requestId: number;
+  file: File;
+  /** Long side of the preview bitmap sent back (thumbnail). */
+  previewSize: number;
+}
+
+export interface RunRequest {
+  type: 'run';
+  requestId: number;
+  images: [File, File];
+  resolution: Resolution;
+}
+
+export type WorkerRequest =
+  | LoadModelRequest
+  | InspectImageRequest
+  | RunRequest
+  | { type: 'cancel'; requestId: number }
+  | { type: 'cache-info'; requestId: number }
+  | { type: 'cache-remove'; requestId: number; model: string };
+
+export type ProgressStage =
+  | 'download'
+  | 'read-checkpoint'
+  | 'sessions'
+  | 'decode-images'
+  | 'preprocess'
+  | 'encode-1'
+  | 'encode-2'
+  | 'decode';
+
+export interface DownloadInfo {
+  file: string;
+  loaded: number;
+  total: number | null;
+  percent: number | null;
+  bytesPerSecond: number;
+  etaSeconds: number | null;
+  /** Bytes kept from an earlier attempt (a resumed download). */
+  resumedFrom: number;
+  attempt: number;
+  done: boolean;
+}
+
+export interface WorkerProgressEvent {
+  type: 'progress';
+  requestId: number;
+  stage: ProgressStage;
+  /** Human-readable line for the status area. */
+  message: string;
+  download?: DownloadInfo;
+}
+
+export interface LoadedModelInfo {
+  /** "Reloc3r-224", or the local file name. */
+  label: string;
+  source: 'catalog' | 'files';
+  model: ModelId | null;
+  backend: RunBackend;
+  dtype: DtypePreference;
+  /** Why the backend/dtype differ from what was asked for ('auto' counts as asking for WebGPU), or null. */
+  fallbackReason: string | null;
+  wasmThreads: number;
+  /** Nothing was downloaded (catalog models only). */
+  fromCache: boolean;
+  /** Where the files came from (catalog) or the file names (local). */
+  origin: string;
+  weightsFormat: 'safetensors' | 'pth';
+  weightsBytes: number;
+  configFrom: 'config.json' | 'defaults';
+  /** The training resolution when known (catalog), else null. */
+  imageSize: 224 | 512 | null;
+  /** Remarks for the user (legacy .pth used, default architecture assumed, ...). */
+  notices: string[];
+  sessionMs: number;
+  /** Bytes downloaded by this load (0 on a cache hit). */
+  downloadedBytes: number;
+}
+
+export interface PairTimings {
+  decodeImages: number;
+  preprocess: number;
+  encode1: number;
+  encode2: number;
+  decode: number;
+  total: number;
+}
+
+/** One pair's network output as plain data (what the numbers panel and the export read). */
+export interface PairResultData {
+  T_1from2: Mat4Rows;
+  T_2from1: Mat4Rows;
+  /** [H, W] of each network input. */
+  inputShape1: [number, number];
+  inputShape2: [number, number];
+  resolution: Resolution;
+  backend: RunBackend;
+  dtype: DtypePreference;
+  model: string;
+  images: [RunImageInfo, RunImageInfo];
+  timingsMs: PairTimings;
+}
+
+export interface RunImageInfo {
+  name: string;
+  width: number;
+  height: number;
+}
+
+export type ImageErrorKind =
+  | 'unreadable'
+  | 'not-an-image'
+  | 'unsupported-format'
+  | 'heic-unsupported'
+  | 'truncated'
+  | 'corrupt'
+  | 'too-small'
+  | 'too-large'
+  | 'extreme-aspect';
+
+export type ErrorCode =
+  | ImageErrorKind
+  | 'no-model'
+  | 'model-load'
+  | 'download'
+  | 'inference'
+  | 'cache'
+  | 'internal';
+
+export interface WorkerErrorEvent {
+  type: 'error';
+  /** null for errors not tied to a request (an uncaught exception in the worker). */
+  requestId: number | null;
+  code: ErrorCode;
+  message: string;
+  /** Which image of a run the error is about (0 or 1), when it is about one. */
+  imageIndex?: 0 | 1;
+}
+
+export interface CacheEntryInfo {
+  model: string;
+  bytes: number;
+  complete: boolean;
+}
+
+export type WorkerEvent =
+  | { type: 'ready'; capabilities: Capabilities }
+  | { type: 'queued'; requestId: number; position: number }
+  | WorkerProgressEvent
+  | { type: 'model-loaded'; requestId: number; info: LoadedModelInfo }
+  /** The worker no longer holds a model (a failed or cancelled load released the previous one). */
+  | { type: 'model-unloaded'; requestId: number }
+  | { type: 'image-info'; requestId: number; name: string; width: number; height: number; format: string; preview: ImageBitmap }
+  | { type: 'result'; requestId: number; result: PairResultData; previews: [ImageBitmap, ImageBitmap] }
+  | { type: 'cancelled'; requestId: number; wasRunning: boolean }
+  | { type: 'cache'; requestId: number; kind: string; entries: CacheEntryInfo[]; usage: number | null; quota: number | null }
+  | WorkerErrorEvent;
+
+export type WorkerEventType = WorkerEvent['type'];
