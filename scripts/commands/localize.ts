@@ -224,7 +224,8 @@ export const command: CliCommand = {
         },
       });
     } catch (e) {
-      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r localize --help)`, 2);
+      const message = (e instanceof Error ? e.message : String(e)).replace(/\s*\n\s*/g, ' ');
+      throw new CliError(`${message} (see reloc3r localize --help)`, 2);
     }
     const { values, positionals } = parsed;
     if (positionals.length !== 1) throw new CliError('expected one FRAMES_DIR_OR_VIDEO: reloc3r localize FRAMES --model PATH', 2);
