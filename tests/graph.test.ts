@@ -16,6 +16,7 @@ const { onnx } = onnxProto;
 
 /** The decoded ModelProto as plain data (protobufjs toObject with defaults and numeric longs). */
 interface Model {
+  opsetImport: { domain: string; version: number }[];
   graph: {
     node: { opType: string; input: string[]; attribute: { name: string; i: number }[] }[];
     initializer: { name: string; dims: number[]; dataType: number; dataLocation: number; externalData: { key: string; value: string }[] }[];
@@ -56,8 +57,13 @@ function syntheticCheckpoint(config: Reloc3rConfig, dtype: WeightDtype): Checkpo
   return { tensors, dtypes: [dtype] };
 }
 
-function build(config: Reloc3rConfig, checkpoint: Checkpoint, which: 'encoder' | 'decoder'): { built: BuiltGraph; model: Model } {
-  const opts = { computeType: 'float32' as const, layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, 'whole-file', 'model.safetensors') };
+function build(
+  config: Reloc3rConfig,
+  checkpoint: Checkpoint,
+  which: 'encoder' | 'decoder',
+  attention: 'plain' | 'mha' = 'plain',
+): { built: BuiltGraph; model: Model } {
+  const opts = { computeType: 'float32' as const, attention, layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, 'whole-file', 'model.safetensors') };
   const built = which === 'encoder' ? buildEncoderGraph(config, checkpoint, opts) : buildDecoderGraph(config, checkpoint, opts);
   return { built, model: decode(built.model) };
 }
@@ -122,6 +128,19 @@ describe('graphs of the golden small model', () => {
       rope_sin2: ['num_tokens2', 24],
     });
     expect(dims(dec, 'output')).toEqual({ rot9_1: [1, 9], t_1: [1, 3], rot9_2: [1, 9], t_2: [1, 3] });
+  });
+});
+
+describe('MultiHeadAttention variant', () => {
+  it.each(['encoder', 'decoder'] as const)('%s: one com.microsoft MultiHeadAttention per attention, no Softmax', (which) => {
+    const config = { ...DEFAULT_RELOC3R_CONFIG };
+    const { model } = build(config, syntheticCheckpoint(config, 'F32'), which, 'mha');
+    const ops = model.graph.node.map((n) => n.opType);
+    const expected = which === 'encoder' ? config.encDepth : config.decDepth * 2 * 2; // 2 streams x (self + cross)
+    expect(ops.filter((o) => o === 'MultiHeadAttention').length).toBe(expected);
+    expect(ops).not.toContain('Softmax');
+    expect(model.opsetImport).toContainEqual({ domain: 'com.microsoft', version: 1 });
+    expect(build(config, syntheticCheckpoint(config, 'F32'), which).model.opsetImport).toEqual([{ domain: '', version: 20 }]);
   });
 });
 

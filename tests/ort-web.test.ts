@@ -28,6 +28,17 @@ describe('Reloc3rModel parity (onnxruntime-web WASM in Node, 1 thread)', () => {
     for (const k of ['rot9', 't', 'pose', 'encOut', 'decOut'] as const) expect(err[k]).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
   });
 
+  it('MultiHeadAttention graph: parity on the two cases whose views have different token counts', async () => {
+    const { config, bytes } = await smallModelFiles();
+    const mha = await buildModel(runtime, bytes, config, { attention: 'mha' });
+    for (const spec of GOLDEN_CASES.filter((c) => c.perView)) {
+      const err = await measureParity(mha, await loadGoldenCase(spec, readGolden));
+      console.info(`[parity onnxruntime-web wasm node, mha] ${spec.name}: ${JSON.stringify(err)}`);
+      for (const k of ['rot9', 't', 'pose'] as const) expect(err[k]).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
+    }
+    await mha.dispose();
+  });
+
   it('refuses the cpu backend name and a second, different thread count', async () => {
     const { config, bytes } = await smallModelFiles();
     await expect(buildModel(runtime, bytes, config, { backend: 'cpu' })).rejects.toThrow(/no backend 'cpu'/);

@@ -23,14 +23,16 @@ import { buildModel, goldenCaseFolders, readGolden, smallModelFiles } from './su
 let config: Reloc3rConfig;
 let bytes: Uint8Array;
 let model: Reloc3rModel;
+let mhaModel: Reloc3rModel;
 const cases = new Map<string, GoldenCase>();
 
 beforeAll(async () => {
   ({ config, bytes } = await smallModelFiles());
   model = await buildModel(ortNodeRuntime, bytes, config);
+  mhaModel = await buildModel(ortNodeRuntime, bytes, config, { attention: 'mha' });
   for (const spec of GOLDEN_CASES) cases.set(spec.name, await loadGoldenCase(spec, readGolden));
 });
-afterAll(() => model?.dispose());
+afterAll(() => Promise.all([model?.dispose(), mhaModel?.dispose()]));
 
 describe('Reloc3rModel parity (onnxruntime-node, CPU)', () => {
   it('covers every case-* folder of golden/reloc3r-small', async () => {
@@ -47,8 +49,22 @@ describe('Reloc3rModel parity (onnxruntime-node, CPU)', () => {
     expect(err.decOut).toBeLessThanOrEqual(PARITY_TOLERANCE.decOut);
   });
 
+  it.each(GOLDEN_CASES.map((c) => c.name))('%s, MultiHeadAttention graph: raw rot9/t and both poses within 1e-5', async (name) => {
+    const err = await measureParity(mhaModel, cases.get(name)!);
+    console.info(`[parity onnxruntime-node cpu, mha] ${name}: ${JSON.stringify(err)}`);
+    for (const k of ['rot9', 't', 'pose', 'encOut', 'decOut'] as const) expect(err[k]).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
+  });
+
   it('reports what it runs', () => {
-    expect(model.info).toMatchObject({ runtime: 'onnxruntime-node', backend: 'cpu', computeType: 'float32', weightDtypes: ['F32'], layout: 'ranges' });
+    expect(model.info).toMatchObject({
+      runtime: 'onnxruntime-node',
+      backend: 'cpu',
+      computeType: 'float32',
+      attention: 'plain',
+      weightDtypes: ['F32'],
+      layout: 'ranges',
+    });
+    expect(mhaModel.info.attention).toBe('mha');
   });
 });
 
@@ -159,6 +175,19 @@ describe('Reloc3rModel behaviour', () => {
     console.info(`[${dtype} weights] max |rot9 - golden| = ${drift}`);
     expect(drift).toBeLessThan(0.05);
     await Promise.all([mHalf.dispose(), mUp.dispose()]);
+  });
+
+  it('computes in float16 when asked (weights cast in-graph; for WebGPU with shader-f16), close to the fp32 reference', async () => {
+    const m = await buildModel(ortNodeRuntime, bytes, config, { computeType: 'float16', debugOutputs: false });
+    expect(m.info.computeType).toBe('float16');
+    const c = cases.get('case-224')!;
+    const [i1, i2] = c.images;
+    const out = await m.decode(await m.encode(i1.data, i1.height, i1.width), await m.encode(i2.data, i2.height, i2.width));
+    const err = Math.max(maxAbsDiff(out.view1.rot9, c.rot9[0]), maxAbsDiff(out.view2.rot9, c.rot9[1]), maxAbsDiff(out.view2.t, c.t[1]));
+    console.info(`[fp16 compute, onnxruntime-node cpu] case-224 max |Δ| raw = ${err}`);
+    expect(err).toBeLessThan(5e-3);
+    expect(err).toBeGreaterThan(1e-6); // it really ran in half precision
+    await m.dispose();
   });
 
   it('refuses a URL string or the wasm backend on onnxruntime-node, and runs nothing after dispose', async () => {

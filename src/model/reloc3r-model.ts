@@ -11,7 +11,7 @@ import { type Checkpoint, type WeightDtype, validateCheckpoint } from './checkpo
 import { type Reloc3rConfig, reloc3rDims } from './config.ts';
 import { DECODER_IO, buildDecoderGraph } from './graph/decoder.ts';
 import { ENCODER_IO, type BuiltGraph, buildEncoderGraph } from './graph/encoder.ts';
-import type { ComputeType } from './graph/layers.ts';
+import type { AttentionKind, ComputeType } from './graph/layers.ts';
 import { type WeightLayoutKind, planWeightLayout } from './graph/weights.ts';
 import { type RopeTables, ropeTables } from './rope.ts';
 import type { SafetensorsHeader } from './safetensors.ts';
@@ -40,6 +40,8 @@ export interface Reloc3rModelOptions {
   backend?: Backend;
   /** onnxruntime-node intra-op threads. */
   numThreads?: number;
+  /** Attention form: 'plain' (default, portable) or 'mha' (com.microsoft MultiHeadAttention; see layers.ts). */
+  attention?: AttentionKind;
   /** Activation dtype; 'float32' (default) is the reference for parity. */
   computeType?: ComputeType;
   /** Default: 'ranges' for bytes and readers (each session gets only its tensors), 'whole-file' for a URL. */
@@ -81,6 +83,7 @@ export interface Reloc3rModelInfo {
   runtime: OrtRuntime['name'];
   backend: Backend;
   computeType: ComputeType;
+  attention: AttentionKind;
   /** Stored dtypes of the checkpoint (F16/BF16 are cast to the compute type in-graph). */
   weightDtypes: WeightDtype[];
   layout: WeightLayoutKind;
@@ -143,8 +146,10 @@ export class Reloc3rModel {
       }
     }
     const fileName = opts.weightsFileName ?? 'model.safetensors';
+    const attention = opts.attention ?? 'plain';
     const graphOpts = {
       computeType,
+      attention,
       debugOutputs: opts.debugOutputs ?? false,
       layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, kind, fileName),
     };
@@ -166,6 +171,7 @@ export class Reloc3rModel {
       runtime: runtime.name,
       backend,
       computeType,
+      attention,
       weightDtypes: checkpoint.dtypes,
       layout: kind,
       encoder: summary(encGraph),

@@ -6,7 +6,7 @@
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { expectedTensorShapes } from '../../src/model/checkpoint.ts';
 import { DEFAULT_RELOC3R_CONFIG, type Reloc3rConfig, parseReloc3rConfig } from '../../src/model/config.ts';
-import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
+import { type PairPrediction, Reloc3rModel } from '../../src/model/reloc3r-model.ts';
 import { createOrtWebRuntime } from '../../src/model/runtime/ort-web.ts';
 import { parseSafetensorsHeader } from '../../src/model/safetensors.ts';
 import { GOLDEN_CASES, PARITY_TOLERANCE, type ReadFile, loadGoldenCase, maxAbsDiff, measureParity } from '../support/reloc3r-golden.ts';
@@ -75,29 +75,29 @@ describe('Reloc3rModel on WebGPU (JSEP, SwiftShader in CI)', () => {
     decNumHeads: 2,
   };
 
-  it('matches WASM within 1e-4 on a landscape/portrait pair with different token counts', async () => {
+  it('plain and MultiHeadAttention graphs match WASM within 1e-4 on a landscape/portrait pair with different token counts', async () => {
     const adapter = await navigator.gpu?.requestAdapter();
     expect(adapter, 'Chromium must run with --enable-unsafe-webgpu').toBeTruthy();
     const bytes = randomCheckpoint(expectedTensorShapes(tiny), 7);
     const header = parseSafetensorsHeader(bytes, bytes.byteLength);
     const image = (h: number, w: number, phase: number) => Float32Array.from({ length: 3 * h * w }, (_, i) => Math.sin(i * 0.37 + phase));
     const [a, b] = [image(32, 48, 0), image(40, 24, 1)];
-    const results = [];
-    for (const backend of ['wasm', 'webgpu'] as const) {
+    const runs: { label: string; out: PairPrediction }[] = [];
+    for (const [backend, attention] of [['wasm', 'plain'], ['webgpu', 'plain'], ['webgpu', 'mha']] as const) {
       const t0 = performance.now();
-      const m = await Reloc3rModel.create({ runtime, config: tiny, header, weights: bytes, backend });
+      const m = await Reloc3rModel.create({ runtime, config: tiny, header, weights: bytes, backend, attention });
       const t1 = performance.now();
       expect(m.info.backend).toBe(backend);
-      results.push(await m.decode(await m.encode(a, 32, 48), await m.encode(b, 40, 24)));
-      console.info(`[${backend}] create ${(t1 - t0).toFixed(0)} ms, encode x2 + decode ${(performance.now() - t1).toFixed(0)} ms`);
+      runs.push({ label: `${backend}/${attention}`, out: await m.decode(await m.encode(a, 32, 48), await m.encode(b, 40, 24)) });
+      console.info(`[${backend}/${attention}] create ${(t1 - t0).toFixed(0)} ms, encode x2 + decode ${(performance.now() - t1).toFixed(0)} ms`);
       await m.dispose();
     }
-    const [wasm, gpu] = results;
-    const err = Math.max(
-      ...(['view1', 'view2'] as const).flatMap((v) => [maxAbsDiff(gpu[v].rot9, wasm[v].rot9), maxAbsDiff(gpu[v].t, wasm[v].t)]),
-    );
-    console.info(`[webgpu vs wasm, tiny random model] max |Δ| = ${err}`);
+    const wasm = runs[0].out;
+    const errOf = (gpu: PairPrediction) =>
+      Math.max(...(['view1', 'view2'] as const).flatMap((v) => [maxAbsDiff(gpu[v].rot9, wasm[v].rot9), maxAbsDiff(gpu[v].t, wasm[v].t)]));
+    const errs = Object.fromEntries(runs.slice(1).map((r) => [r.label, errOf(r.out)]));
+    console.info(`[webgpu vs wasm/plain, tiny random model] max |Δ| = ${JSON.stringify(errs)}`);
     expect(Math.max(...wasm.view2.rot9.map(Math.abs))).toBeGreaterThan(1e-3); // a non-degenerate output
-    expect(err).toBeLessThanOrEqual(1e-4);
+    for (const e of Object.values(errs)) expect(e).toBeLessThanOrEqual(1e-4);
   });
 });

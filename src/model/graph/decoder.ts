@@ -58,7 +58,7 @@ function poseHead(net: NetBuilder, config: Reloc3rConfig, x: string): { rot9: st
 
 export function buildDecoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint, opts: GraphBuildOptions): BuiltGraph {
   const { decHeadDim } = reloc3rDims(config);
-  const net = new NetBuilder('reloc3r_decoder', checkpoint, opts.layout, opts.computeType);
+  const net = new NetBuilder('reloc3r_decoder', checkpoint, opts.layout, opts.computeType, opts.attention);
   const g = net.g;
   const dd = config.decEmbedDim;
   const views = [0, 1].map((v) => {

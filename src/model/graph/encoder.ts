@@ -6,7 +6,7 @@
  */
 import type { Checkpoint } from '../checkpoint.ts';
 import { type Reloc3rConfig, reloc3rDims } from '../config.ts';
-import { type ComputeType, NetBuilder, type RopeValues } from './layers.ts';
+import { type AttentionKind, type ComputeType, NetBuilder, type RopeValues } from './layers.ts';
 import type { WeightLayout } from './weights.ts';
 
 export const ENCODER_IO = {
@@ -20,6 +20,8 @@ export const ENCODER_IO = {
 
 export interface GraphBuildOptions {
   computeType: ComputeType;
+  /** Default 'plain' (portable). */
+  attention?: AttentionKind;
   layout: (keys: readonly string[]) => WeightLayout;
   /** Also output intermediate tensors (for parity debugging). */
   debugOutputs?: boolean;
@@ -35,7 +37,7 @@ export interface BuiltGraph {
 
 export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint, opts: GraphBuildOptions): BuiltGraph {
   const { encHeadDim } = reloc3rDims(config);
-  const net = new NetBuilder('reloc3r_encoder', checkpoint, opts.layout, opts.computeType);
+  const net = new NetBuilder('reloc3r_encoder', checkpoint, opts.layout, opts.computeType, opts.attention);
   const g = net.g;
   const e = config.encEmbedDim;
   const p = config.patchSize;

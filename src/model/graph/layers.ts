@@ -12,6 +12,13 @@ import type { WeightLayout } from './weights.ts';
 
 export type ComputeType = 'float32' | 'float16';
 
+/**
+ * 'plain': MatMul + Softmax + MatMul (portable: correct on every backend, SwiftShader WebGPU included).
+ * 'mha': com.microsoft MultiHeadAttention on [1, N, C] (fewer nodes; flash attention on the native WebGPU EP,
+ * which is wrong on adapters with subgroups < 8, ort-performance.md §1.3). RoPE is the same in both.
+ */
+export type AttentionKind = 'plain' | 'mha';
+
 const STORED_ELEM: Record<WeightDtype, ElemType> = { F32: ElemType.FLOAT, F16: ElemType.FLOAT16, BF16: ElemType.BFLOAT16 };
 const COMPUTE_ELEM: Record<ComputeType, ElemType> = { float32: ElemType.FLOAT, float16: ElemType.FLOAT16 };
 
@@ -34,6 +41,7 @@ export class NetBuilder {
     private readonly checkpoint: Checkpoint,
     private readonly layout: (keys: readonly string[]) => WeightLayout,
     readonly computeType: ComputeType,
+    readonly attention: AttentionKind = 'plain',
   ) {
     this.g = new OnnxGraphBuilder(name);
     this.elem = COMPUTE_ELEM[computeType];
@@ -147,10 +155,31 @@ export class NetBuilder {
     return this.g.node('Reshape', [t, this.g.int64s([-1, heads * headDim])]);
   }
 
+  /** [N, heads·d] -> [N, heads, d] with RoPE (tables [N, d] viewed as [N, 1, d]) -> [1, N, heads·d], for MHA. */
+  private ropeTokenMajor(x: string, heads: number, headDim: number, r: RopeValues): string {
+    const g = this.g;
+    const view = (t: string) => g.node('Reshape', [t, g.int64s([-1, 1, headDim])]);
+    const h = g.node('Reshape', [x, g.int64s([-1, heads, headDim])]);
+    const rotated = this.rope(h, { cos: view(r.cos), sin: view(r.sin) }, headDim);
+    return g.node('Reshape', [rotated, g.int64s([1, -1, heads * headDim])]);
+  }
+
+  /** MultiHeadAttention on q, k (both already rotated) and v, each [1, N, heads·d]; returns [N, heads·d]. */
+  private mha(q: string, k: string, v: string, heads: number, headDim: number): string {
+    const o = this.g.node('MultiHeadAttention', [q, k, v], { num_heads: heads, scale: float(1 / Math.sqrt(headDim)) }, 'com.microsoft');
+    return this.g.node('Reshape', [o, this.g.int64s([-1, heads * headDim])]);
+  }
+
   /** croco Attention: qkv Linear, RoPE on q and k, attention, proj. */
   selfAttention(x: string, name: string, heads: number, headDim: number, rope: RopeValues): string {
     return this.scope(name, () => {
       const qkv = this.linear(x, `${name}.qkv`); // [N, 3·C], rows [q | k | v], heads contiguous
+      if (this.attention === 'mha') {
+        const [q, k, v] = this.g.nodeN('Split', [qkv], 3, { axis: 1, num_outputs: 3 }); // [N, C] each
+        const v3 = this.g.node('Reshape', [v, this.g.int64s([1, -1, heads * headDim])]);
+        const o = this.mha(this.ropeTokenMajor(q, heads, headDim, rope), this.ropeTokenMajor(k, heads, headDim, rope), v3, heads, headDim);
+        return this.linear(o, `${name}.proj`);
+      }
       const r = this.g.node('Reshape', [qkv, this.g.int64s([-1, 3 * heads, headDim])]);
       const t = this.g.node('Transpose', [r], { perm: [1, 0, 2] }); // [3·heads, N, d]
       const [q, k, v] = this.g.nodeN('Split', [t], 3, { axis: 0, num_outputs: 3 });
@@ -170,9 +199,17 @@ export class NetBuilder {
     ropeY: RopeValues,
   ): string {
     return this.scope(name, () => {
-      const q = this.rope(this.splitHeads(this.linear(x, `${name}.projq`), heads, headDim), ropeX, headDim);
-      const k = this.rope(this.splitHeads(this.linear(y, `${name}.projk`), heads, headDim), ropeY, headDim);
-      const v = this.splitHeads(this.linear(y, `${name}.projv`), heads, headDim);
+      const qLin = this.linear(x, `${name}.projq`);
+      const kLin = this.linear(y, `${name}.projk`);
+      const vLin = this.linear(y, `${name}.projv`);
+      if (this.attention === 'mha') {
+        const v3 = this.g.node('Reshape', [vLin, this.g.int64s([1, -1, heads * headDim])]);
+        const o = this.mha(this.ropeTokenMajor(qLin, heads, headDim, ropeX), this.ropeTokenMajor(kLin, heads, headDim, ropeY), v3, heads, headDim);
+        return this.linear(o, `${name}.proj`);
+      }
+      const q = this.rope(this.splitHeads(qLin, heads, headDim), ropeX, headDim);
+      const k = this.rope(this.splitHeads(kLin, heads, headDim), ropeY, headDim);
+      const v = this.splitHeads(vLin, heads, headDim);
       return this.linear(this.mergeHeads(this.attentionCore(q, k, v, headDim), heads, headDim), `${name}.proj`);
     });
   }

@@ -74,6 +74,8 @@ export class OnnxGraphBuilder {
   private readonly outputs: ValueInfoProto[] = [];
   private readonly names = new Set<string>();
   private readonly constCache = new Map<string, string>();
+  /** Non-default op domains used (e.g. com.microsoft), imported at version 1. */
+  private readonly domains = new Set<string>();
   private counter = 0;
   private scopes: string[] = [];
 
@@ -120,6 +122,7 @@ export class OnnxGraphBuilder {
   /** Adds a node; returns its output names (`outputs` of them, auto-named). */
   nodeN(op: string, inputs: readonly string[], outputs: number, attrs: Record<string, AttrValue> = {}, domain = ''): string[] {
     const outs = Array.from({ length: outputs }, (_, i) => this.fresh(outputs === 1 ? op : `${op}_${i}`));
+    if (domain) this.domains.add(domain);
     this.nodes.push(
       onnx.NodeProto.create({
         opType: op,
@@ -203,7 +206,7 @@ export class OnnxGraphBuilder {
     const model = onnx.ModelProto.create({
       irVersion: 9,
       producerName: producer,
-      opsetImport: [{ domain: '', version: this.opset }],
+      opsetImport: [{ domain: '', version: this.opset }, ...[...this.domains].map((domain) => ({ domain, version: 1 }))],
       graph: {
         name: this.graphName,
         node: this.nodes,
