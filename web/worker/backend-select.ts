@@ -87,8 +87,13 @@ export function chooseBackend(cap: WebGpuCapability, backend: BackendPreference,
   return { backend: chosen, dtype: chosenDtype, reason: reasons.length ? reasons.join('; ') : null };
 }
 
-/** WASM threads for ORT: all cores up to 4 when SharedArrayBuffer exists (cross-origin isolated), else 1. */
+/**
+ * WASM threads for ORT: half the logical cores, at most 4 (ORT's own default), and only when SharedArrayBuffer
+ * exists (cross-origin isolated). Half, not all: the page, the compositor and the 3D view need the other cores, and
+ * ORT's spinning pool threads fight them. Measured on a 2-core Xeon in headless Chromium: 2 threads made a
+ * Reloc3r-small 224 run 3.6 s against 0.93 s with 1 thread.
+ */
 export function wasmThreadCount(crossOriginIsolated: boolean, hardwareConcurrency: number | undefined): number {
   if (!crossOriginIsolated) return 1;
-  return Math.max(1, Math.min(4, hardwareConcurrency || 1));
+  return Math.max(1, Math.min(4, Math.ceil((hardwareConcurrency || 1) / 2)));
 }
