@@ -11,7 +11,7 @@ export default defineConfig({
   publicDir: '../public',
   server: { host: '127.0.0.1', port: 5173, headers: isolationHeaders },
   preview: { host: '127.0.0.1', port: 4173, headers: isolationHeaders },
-  optimizeDeps: { exclude: ['onnxruntime-web'] },
+  optimizeDeps: { exclude: ['onnxruntime-web'], include: ['onnx-proto'] }, // CJS dep of src/model/graph: pre-bundle up front
   worker: { format: 'es' },
   build: {
     outDir: '../dist',

@@ -15,7 +15,7 @@ const chromiumArgs = [
 
 export default defineConfig({
   server: { host: '127.0.0.1', headers: isolationHeaders, fs: { allow: [import.meta.dirname, sharedDir] } },
-  optimizeDeps: { exclude: ['onnxruntime-web'], include: ['mediabunny'] },
+  optimizeDeps: { exclude: ['onnxruntime-web'], include: ['mediabunny', 'onnx-proto'] },
   test: {
     testTimeout: 120_000,
     hookTimeout: 300_000,
