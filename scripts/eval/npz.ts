@@ -108,20 +108,39 @@ export function parseNpy(bytes: Uint8Array, what = '.npy'): NpyArray {
   return { descr, shape, values: fortran ? fortranToC(values, shape) : values };
 }
 
-/** Every array of an .npz file, by name without the `.npy` suffix. */
-export async function readNpz(path: string): Promise<Map<string, NpyArray>> {
+/** The arrays of an .npz file; each is parsed when first asked for (an unreadable one fails only then). */
+export interface NpzArchive {
+  /** Array names (entry names without `.npy`), in archive order. */
+  names: string[];
+  get(name: string): NpyArray | undefined;
+}
+
+export async function readNpz(path: string): Promise<NpzArchive> {
   const bytes = new Uint8Array(await readFile(path));
   const read: RangeReader = async (offset, length) => bytes.subarray(offset, offset + length);
-  const out = new Map<string, NpyArray>();
+  const raw = new Map<string, () => NpyArray>();
   for (const entry of await readZipDirectory(read, bytes.byteLength)) {
     if (!entry.name.endsWith('.npy')) continue;
     const start = await zipEntryDataOffset(read, entry);
-    const raw = bytes.subarray(start, start + entry.compressedSize);
-    let data: Uint8Array;
-    if (entry.method === 0) data = raw;
-    else if (entry.method === 8) data = new Uint8Array(inflateRawSync(raw));
-    else throw new NpyError(`${path}: ${entry.name} uses zip method ${entry.method} (only stored and deflate are read)`);
-    out.set(entry.name.slice(0, -4), parseNpy(data, `${path}:${entry.name}`));
+    const data = bytes.subarray(start, start + entry.compressedSize);
+    const what = `${path}:${entry.name}`;
+    raw.set(entry.name.slice(0, -4), () => {
+      if (entry.method === 0) return parseNpy(data, what);
+      if (entry.method === 8) return parseNpy(new Uint8Array(inflateRawSync(data)), what);
+      throw new NpyError(`${what} uses zip method ${entry.method} (only stored and deflate are read)`);
+    });
   }
-  return out;
+  const parsed = new Map<string, NpyArray>();
+  return {
+    names: [...raw.keys()],
+    get(name) {
+      const hit = parsed.get(name);
+      if (hit) return hit;
+      const parse = raw.get(name);
+      if (!parse) return undefined;
+      const arr = parse();
+      parsed.set(name, arr);
+      return arr;
+    },
+  };
 }

@@ -7,13 +7,13 @@
  *   DIR/scannet_test_1500/scene%04d_%02d/intrinsic/intrinsic_depth.txt  4x4, the upper-left 3x3 is K
  *
  * Each colour image is resized to 640x480 (cv2 bilinear) first, the size the depth intrinsics are for.
- * GT: the reference scores pose2to1 against inv(c2w_1) · c2w_2; here T_0to1 = inv(c2w_1) · c2w_0 (image 0 = view 1),
+ * GT: the reference scores pose2to1 against torch.inverse(c2w_1) · c2w_2; here T_0to1 = inv(c2w_1) · c2w_0 (image 0 = view 1),
  * whose inverse is that same matrix.
  */
 import { readFile } from 'node:fs/promises';
 import { join } from 'node:path';
-import { EvalDataError, type EvalDataset, type EvalPair } from '../../src/eval/dataset.ts';
-import { invertRigid, multiply4, type Mat3Rows, type Mat4Rows } from '../../src/geometry/mat4.ts';
+import { EvalDataError, invertGtPose, type EvalDataset, type EvalPair } from '../../src/eval/dataset.ts';
+import { multiply4, type Mat3Rows, type Mat4Rows } from '../../src/geometry/mat4.ts';
 import { readNpz } from './npz.ts';
 
 export const SCANNET1500_PAIRS_FILE = 'test.npz';
@@ -41,13 +41,12 @@ const pad = (x: number | string, n: number): string => String(x).padStart(n, '0'
 
 export async function loadScanNet1500(dir: string): Promise<EvalDataset> {
   const npzPath = join(dir, SCANNET1500_PAIRS_FILE);
-  let arrays;
+  let names;
   try {
-    arrays = await readNpz(npzPath);
+    names = (await readNpz(npzPath)).get('name');
   } catch (e) {
     throw new EvalDataError(`ScanNet1500: cannot read ${npzPath} (${e instanceof Error ? e.message : String(e)})`);
   }
-  const names = arrays.get('name');
   if (!names || names.shape.length !== 2 || names.shape[1] !== 4) {
     throw new EvalDataError(`ScanNet1500: ${npzPath} needs a 'name' array of shape (N, 4) (scene, sub, frame0, frame1)`);
   }
@@ -81,7 +80,7 @@ export async function loadScanNet1500(dir: string): Promise<EvalDataset> {
       label: `scene${pad(Number(scene), 4)}_${pad(Number(sub), 2)} ${String(f0)} ${String(f1)}`,
       image0: v0.image,
       image1: v1.image,
-      T_0to1: multiply4(invertRigid(v1.c2w), v0.c2w),
+      T_0to1: multiply4(invertGtPose(v1.c2w), v0.c2w),
     });
   }
   if (pairs.length === 0) throw new EvalDataError(`ScanNet1500: ${npzPath} lists no pairs`);

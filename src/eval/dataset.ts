@@ -9,7 +9,7 @@
  * - `views`: [{image, K, T_cw, width?, height?, ...}, ...] with `suggested_pairs`: [[i, j], ...] (0-based view
  *   indices); each suggested pair is evaluated with image0 = view i, image1 = view j.
  */
-import { invertRigid, isMat4Rows, multiply4, type Mat3Rows, type Mat4Rows } from '../geometry/mat4.ts';
+import { invert4, isMat4Rows, multiply4, type Mat3Rows, type Mat4Rows } from '../geometry/mat4.ts';
 
 /** One image as the pose sources need it. */
 export interface EvalImage {
@@ -62,9 +62,20 @@ export class EvalDataError extends Error {
   }
 }
 
+/**
+ * Inverse of a GT pose as the data's own tools compute it (np.linalg.inv): a general 4x4 inverse, since stored
+ * rotations are only orthonormal to their printed precision (Strecha: 6 decimals) and a rigid inverse would
+ * then move points by ~1e-6 of their distance.
+ */
+export function invertGtPose(T: Mat4Rows): Mat4Rows {
+  const inv = invert4(T);
+  if (!inv) throw new EvalDataError('a GT pose is singular (not invertible)');
+  return inv;
+}
+
 /** `T_0to1 = T_c1w · inv(T_c0w)`: camera-0 coordinates into camera 1, from two world -> camera poses. */
 export function relativeFromWorldToCam(T_c0w: Mat4Rows, T_c1w: Mat4Rows): Mat4Rows {
-  return multiply4(T_c1w, invertRigid(T_c0w));
+  return multiply4(T_c1w, invertGtPose(T_c0w));
 }
 
 function isMat3Rows(v: unknown): v is Mat3Rows {

@@ -6,10 +6,10 @@
  * Summary: the medians, as the reference's `eval_visloc.py` reports them.
  */
 import { norm3, sub3 } from '../geometry/mat3.ts';
-import { invertRigid, translationOf, type Mat4Rows } from '../geometry/mat4.ts';
+import { translationOf, type Mat4Rows } from '../geometry/mat4.ts';
 import { rotationErrorDeg } from '../geometry/metrics.ts';
 import { averageMotion } from '../geometry/motion-averaging.ts';
-import { EvalDataError, relativeFromWorldToCam, type EvalView } from './dataset.ts';
+import { EvalDataError, invertGtPose, relativeFromWorldToCam, type EvalView } from './dataset.ts';
 import { median } from './median.ts';
 import type { PoseSource } from './pose-source.ts';
 
@@ -60,7 +60,7 @@ export async function evaluateLocalization(
 ): Promise<LocalizedFrame[]> {
   const [kI, kJ] = checkKeyframes(keyframes, views.length);
   const db = [kI, kJ];
-  const dbCamToWorld = db.map((d) => invertRigid(views[d].T_cw));
+  const dbCamToWorld = db.map((d) => invertGtPose(views[d].T_cw));
   const frames: LocalizedFrame[] = [];
   const total = kJ - kI - 1;
   for (let q = kI + 1; q < kJ; q++) {
@@ -73,7 +73,7 @@ export async function evaluateLocalization(
       });
       T_dbFromQuery.push(est.T_1from2);
     }
-    const gtCamToWorld = invertRigid(views[q].T_cw);
+    const gtCamToWorld = invertGtPose(views[q].T_cw);
     if (!T_dbFromQuery.every((T) => T.every((row) => row.every((x) => Number.isFinite(x))))) {
       // A non-finite estimate cannot be averaged: the query counts as failed (NaN errors).
       const nan = gtCamToWorld.map((row) => row.map(() => Number.NaN));

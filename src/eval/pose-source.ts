@@ -2,8 +2,8 @@
  * Where an evaluation gets its relative poses: the network (built elsewhere, e.g. scripts/eval/network-source.ts)
  * or the oracle, which returns the ground truth so the protocol itself can be tested.
  */
-import { invertRigid, type Mat4Rows } from '../geometry/mat4.ts';
-import type { EvalImage } from './dataset.ts';
+import type { Mat4Rows } from '../geometry/mat4.ts';
+import { invertGtPose, type EvalImage } from './dataset.ts';
 import { seededRandom } from './seeded-random.ts';
 
 /** One network pass: view 1 and view 2 as the reference orders them. */
@@ -52,7 +52,7 @@ export function oraclePoseSource(seed = 777): PoseSource {
     name: 'oracle (GT relative poses, random translation scale)',
     kind: 'oracle',
     async estimate({ gt_T_1from2 }) {
-      return { T_1from2: scaleTranslation(gt_T_1from2, scale()), T_2from1: scaleTranslation(invertRigid(gt_T_1from2), scale()) };
+      return { T_1from2: scaleTranslation(gt_T_1from2, scale()), T_2from1: scaleTranslation(invertGtPose(gt_T_1from2), scale()) };
     },
   };
 }

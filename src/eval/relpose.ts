@@ -10,9 +10,9 @@
  * reported. A non-finite estimate yields NaN errors, which count as failures (beyond every threshold).
  */
 import { norm3 } from '../geometry/mat3.ts';
-import { invertRigid, translationOf, type Mat4Rows } from '../geometry/mat4.ts';
+import { translationOf, type Mat4Rows } from '../geometry/mat4.ts';
 import { calculateAucNp, errorAuc, maxErrors, rotationErrorDeg, translationAngleErrorDeg } from '../geometry/metrics.ts';
-import type { EvalPair } from './dataset.ts';
+import { invertGtPose, type EvalPair } from './dataset.ts';
 import { median } from './median.ts';
 import type { PoseSource } from './pose-source.ts';
 
@@ -78,7 +78,7 @@ export async function evaluateRelativePoses(pairs: EvalPair[], source: PoseSourc
   const results: PairResult[] = [];
   for (const pair of pairs) {
     let result: PairResult;
-    const gt_T_1from2 = invertRigid(pair.T_0to1);
+    const gt_T_1from2 = invertGtPose(pair.T_0to1);
     if (!(norm3(translationOf(pair.T_0to1)) >= ZERO_BASELINE)) {
       result = { pair, status: 'skipped', reason: 'zero-length GT translation (no direction to compare)' };
     } else {
