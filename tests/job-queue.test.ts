@@ -103,20 +103,64 @@ describe('JobQueue', () => {
     });
     let reason: unknown;
     const g = gate();
+    const started = gate();
     const b = q.add(2, async (ctx) => {
       ctx.signal.addEventListener('abort', () => {
         reason = ctx.signal.reason;
       });
+      started.release();
       await g.opened;
       return 'b';
     });
     expect(await a.outcome).toEqual({ status: 'failed', error: boom });
-    await Promise.resolve();
+    await started.opened;
     q.cancelAll();
     g.release();
     expect((await b.outcome).status).toBe('cancelled');
     expect(reason).toBeInstanceOf(JobCancelled);
     expect(() => q.add(3, async () => 0)).not.toThrow();
     expect(() => q.add(3, async () => 0)).toThrow(/already queued/);
+  });
+
+  it('an external cancel flag (shared memory) stops a job whose thread never yields, and skips a queued one', async () => {
+    const q = new JobQueue();
+    const flags = [false, false];
+    const passes: number[] = [];
+    // A job that never awaits between passes: messages could not reach it, only the flag can.
+    const a = q.add(1, async (ctx) => {
+      for (let i = 0; i < 3; i++) {
+        ctx.checkpoint();
+        passes.push(i);
+        if (i === 0) flags[0] = true; // the page sets the flag mid-pass
+      }
+      return 'all passes';
+    }, { cancelled: () => flags[0] });
+    let bStarted = false;
+    const b = q.add(2, async () => {
+      bStarted = true;
+      return 'b';
+    }, { cancelled: () => flags[1] });
+    flags[1] = true;
+    expect(await a.outcome).toEqual({ status: 'cancelled', wasRunning: true });
+    expect(passes).toEqual([0]);
+    expect(await b.outcome).toEqual({ status: 'cancelled', wasRunning: false });
+    expect(bStarted).toBe(false);
+  });
+
+  it('starts the next job only after a macrotask, so a cancel that queued up meanwhile drops it', async () => {
+    const q = new JobQueue();
+    let bStarted = false;
+    const a = q.add(1, async () => 'a');
+    const b = q.add(2, async () => {
+      bStarted = true;
+      return 'b';
+    });
+    // Resolve a's outcome, then cancel b in a microtask: b must not have started yet.
+    await a.outcome.then(() => {
+      expect(bStarted).toBe(false);
+      expect(q.cancel(2)).toBe('dropped');
+    });
+    expect(await b.outcome).toEqual({ status: 'cancelled', wasRunning: false });
+    expect(bStarted).toBe(false);
   });
 });

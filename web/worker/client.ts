@@ -27,6 +27,7 @@ export class InferenceClient {
   private worker: Worker;
   private nextId = 1;
   private readonly inspections = new Map<number, { resolve: (e: ImageInfoEvent) => void; reject: (e: Error) => void }>();
+  private readonly cancelFlags = new Map<number, Int32Array>();
 
   constructor(private readonly options: InferenceClientOptions) {
     this.worker = this.start();
@@ -52,6 +53,9 @@ export class InferenceClient {
   }
 
   private dispatch(ev: WorkerEvent): void {
+    if (ev.type === 'result' || ev.type === 'model-loaded' || ev.type === 'cancelled' || (ev.type === 'error' && ev.requestId !== null)) {
+      this.cancelFlags.delete(ev.requestId as number);
+    }
     if (ev.type === 'image-info' || (ev.type === 'error' && ev.requestId !== null && this.inspections.has(ev.requestId))) {
       const p = this.inspections.get(ev.requestId as number);
       if (p) {
@@ -64,17 +68,27 @@ export class InferenceClient {
     this.options.onEvent(ev);
   }
 
-  /** Sends a request; returns its id (events for it carry the same id). */
+  /** Sends a request; returns its id (events for it carry the same id). Runs and loads get a shared cancel flag. */
   send(req: ClientRequest): number {
     const requestId = this.nextId++;
-    const full = { ...req, requestId } as WorkerRequest;
+    let full = { ...req, requestId } as WorkerRequest;
+    if ((full.type === 'run' || full.type === 'load-model') && typeof SharedArrayBuffer !== 'undefined' && globalThis.crossOriginIsolated) {
+      const flag = new Int32Array(new SharedArrayBuffer(4));
+      this.cancelFlags.set(requestId, flag);
+      full = { ...full, cancelFlag: flag };
+    }
     this.worker.postMessage(full);
     return requestId;
   }
 
+  /** Cancels a run or load: sets its shared flag (seen mid-pass) and sends `cancel` (drops it from the queue). */
   cancel(requestId: number): void {
+    const flag = this.cancelFlags.get(requestId);
+    if (flag) Atomics.store(flag, 0, 1);
     this.worker.postMessage({ type: 'cancel', requestId } satisfies WorkerRequest);
   }
+
+
 
   /** Checks one image in the worker; rejects with ImageInspectError carrying the clear message. */
   inspect(file: File, previewSize: number): Promise<ImageInfoEvent> {

@@ -271,15 +271,19 @@ async function cacheReport(requestId: number): Promise<void> {
   post({ type: 'cache', requestId, kind: c.kind, entries, usage: estimate?.usage ?? null, quota: estimate?.quota ?? null });
 }
 
+function flagProbe(flag: Int32Array | undefined): (() => boolean) | undefined {
+  return flag ? () => Atomics.load(flag, 0) !== 0 : undefined;
+}
+
 async function handle(req: WorkerRequest): Promise<void> {
   switch (req.type) {
     case 'load-model': {
-      const { position, outcome } = queue.add(req.requestId, (ctx) => loadModel(req, ctx));
+      const { position, outcome } = queue.add(req.requestId, (ctx) => loadModel(req, ctx), { cancelled: flagProbe(req.cancelFlag) });
       settle(req.requestId, position, outcome, (info) => post({ type: 'model-loaded', requestId: req.requestId, info }), 'model-load');
       return;
     }
     case 'run': {
-      const { position, outcome } = queue.add(req.requestId, (ctx) => runPair(req, ctx));
+      const { position, outcome } = queue.add(req.requestId, (ctx) => runPair(req, ctx), { cancelled: flagProbe(req.cancelFlag) });
       settle(
         req.requestId, position, outcome,
         ({ result, previews }) => post({ type: 'result', requestId: req.requestId, result, previews }, previews),

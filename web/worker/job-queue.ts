@@ -5,6 +5,11 @@
  * cancel(id): a queued job is dropped (it never starts); a running job's AbortSignal fires, so it can stop at its
  * next checkpoint (`ctx.checkpoint()` throws JobCancelled). Whatever a cancelled job returns afterwards is
  * discarded: its outcome is 'cancelled'.
+ *
+ * A worker busy in a synchronous WASM pass cannot read its messages, so a cancel message arrives late. Two things
+ * make cancel prompt anyway: a job may carry an external `cancelled()` probe (a SharedArrayBuffer flag the page
+ * sets), which checkpoints and the start of a job read directly; and the next job starts only after a macrotask,
+ * so cancel messages that queued up meanwhile are handled first.
  * No DOM, no worker APIs: unit-tested in Node.
  */
 
@@ -32,7 +37,18 @@ interface Pending<T> {
   run: (ctx: JobContext) => Promise<T>;
   controller: AbortController;
   resolve: (o: JobOutcome<T>) => void;
+  externallyCancelled: () => boolean;
 }
+
+export interface JobOptions {
+  /** Read at every checkpoint and before the job starts (e.g. `Atomics.load(flag, 0) === 1`). */
+  cancelled?: () => boolean;
+}
+
+/** Runs `f` after the tasks already queued (messages included). */
+const nextTask = (f: () => void): void => {
+  setTimeout(f, 0);
+};
 
 export type CancelResult = 'dropped' | 'stopping' | 'unknown';
 
@@ -55,13 +71,13 @@ export class JobQueue {
   }
 
   /** Queues a job; resolves with its outcome (never rejects). `position` is 0 when it starts at once. */
-  add<T>(id: number, run: (ctx: JobContext) => Promise<T>): { position: number; outcome: Promise<JobOutcome<T>> } {
+  add<T>(id: number, run: (ctx: JobContext) => Promise<T>, options: JobOptions = {}): { position: number; outcome: Promise<JobOutcome<T>> } {
     if (this.running?.id === id || this.pending.some((p) => p.id === id)) throw new Error(`job ${id} is already queued`);
     let resolve!: (o: JobOutcome<T>) => void;
     const outcome = new Promise<JobOutcome<T>>((r) => {
       resolve = r;
     });
-    const job: Pending<T> = { id, run, controller: new AbortController(), resolve };
+    const job: Pending<T> = { id, run, controller: new AbortController(), resolve, externallyCancelled: options.cancelled ?? (() => false) };
     this.pending.push(job as Pending<unknown>);
     const position = this.pending.length - (this.running ? 0 : 1);
     this.pump();
@@ -90,28 +106,42 @@ export class JobQueue {
   }
 
   private pump(): void {
-    if (this.running || this.pending.length === 0) return;
-    const job = this.pending.shift()!;
+    while (!this.running && this.pending.length > 0) {
+      const job = this.pending.shift()!;
+      if (job.externallyCancelled()) {
+        job.controller.abort(new JobCancelled());
+        job.resolve({ status: 'cancelled', wasRunning: false });
+        continue;
+      }
+      this.start(job);
+    }
+  }
+
+  private start(job: Pending<unknown>): void {
     this.running = job;
-    const signal = job.controller.signal;
+    const { signal } = job.controller;
+    const stopped = (): boolean => {
+      if (!signal.aborted && job.externallyCancelled()) job.controller.abort(new JobCancelled());
+      return signal.aborted;
+    };
     const ctx: JobContext = {
       id: job.id,
       signal,
       checkpoint: () => {
-        if (signal.aborted) throw new JobCancelled();
+        if (stopped()) throw new JobCancelled();
       },
     };
     void (async () => {
       let outcome: JobOutcome<unknown>;
       try {
         const value = await job.run(ctx);
-        outcome = signal.aborted ? { status: 'cancelled', wasRunning: true } : { status: 'done', value };
+        outcome = stopped() ? { status: 'cancelled', wasRunning: true } : { status: 'done', value };
       } catch (error) {
-        outcome = signal.aborted ? { status: 'cancelled', wasRunning: true } : { status: 'failed', error };
+        outcome = stopped() ? { status: 'cancelled', wasRunning: true } : { status: 'failed', error };
       }
       this.running = null;
       job.resolve(outcome);
-      this.pump();
+      nextTask(() => this.pump());
     })();
   }
 }

@@ -54,9 +54,17 @@ export interface Capabilities {
   hardwareConcurrency: number;
 }
 
+/**
+ * A cancel flag the page sets with `Atomics.store(flag, 0, 1)` (a SharedArrayBuffer, so the worker sees it even
+ * while it is busy in a synchronous WASM pass and cannot read messages). Absent when not cross-origin isolated;
+ * the `cancel` message is sent in any case.
+ */
+export type CancelFlag = Int32Array;
+
 export interface LoadModelRequest {
   type: 'load-model';
   requestId: number;
+  cancelFlag?: CancelFlag;
   source: ModelSourceSpec;
   backend: BackendPreference;
   dtype: DtypePreference;
@@ -73,6 +81,7 @@ export interface InspectImageRequest {
 export interface RunRequest {
   type: 'run';
   requestId: number;
+  cancelFlag?: CancelFlag;
   images: [File, File];
   resolution: Resolution;
 }
