@@ -2,8 +2,9 @@
  * Error-curve plot as a standalone SVG (no library): the fraction of pairs whose error is at most a threshold,
  * for rotation, translation and their max (the AUC curve), with the AUC thresholds marked.
  *
- * The curves are drawn the way the reference integrates them (`error_auc`): through (0, 0) and (e_k, k/n) for
- * the sorted errors e_1..e_n, linear in between, so the area under the max curve up to t, divided by t, is AUC@t.
+ * The curves are the reference's recall curve (`error_auc`): through (0, 0) and (e_k, k/n) for the sorted errors
+ * e_1..e_n, linear in between. AUC@t integrates it up to the last error below t and then flat to t; the shaded
+ * region (aucRegion) is exactly that area for the last threshold.
  * Failed pairs (NaN) never reach the curve, which then tops out below 1.
  * The x axis has two linear pieces: 0-30° over most of the width (where the AUC lives) and 30-180° compressed,
  * so a poor model's curves stay visible without squashing the AUC region.
@@ -82,6 +83,32 @@ export function recallCurve(errors: number[]): [number, number][] {
   return out;
 }
 
+/**
+ * The region whose area / t is the reference's AUC@t exactly (`error_auc`): the recall curve through the errors
+ * below t, then flat at the last of them up to t (the reference does not interpolate towards the next error),
+ * closed along the x axis. Points run (0,0) -> ... -> (t, y) -> (t, 0).
+ */
+export function aucRegion(errors: number[], t: number): [number, number][] {
+  const n = errors.length;
+  const e = errors.filter((v) => Number.isFinite(v) && v < t).sort((a, b) => a - b);
+  const pts: [number, number][] = [[0, 0], ...e.map((x, k): [number, number] => [x, n === 0 ? 0 : (k + 1) / n])];
+  const yEnd = pts[pts.length - 1][1];
+  if (t > BREAK) {
+    // keep segments straight in the two-piece x scale
+    const out: [number, number][] = [];
+    for (let i = 0; i < pts.length; i++) {
+      if (i > 0 && pts[i - 1][0] < BREAK && pts[i][0] > BREAK) {
+        const [x0, y0] = pts[i - 1];
+        const [x1, y1] = pts[i];
+        out.push([BREAK, y0 + ((y1 - y0) * (BREAK - x0)) / (x1 - x0)]);
+      }
+      out.push(pts[i]);
+    }
+    return [...out, [t, yEnd], [t, 0]];
+  }
+  return [...pts, [t, yEnd], [t, 0]];
+}
+
 const pathOf = (pts: [number, number][]): string =>
   pts.map(([x, y], i) => `${i === 0 ? 'M' : 'L'}${num(xPx(x))},${num(yPx(y))}`).join(' ');
 
@@ -126,13 +153,7 @@ export function errorCurveSvg(plot: ErrorCurvePlot): string {
   const lastMarker = Math.max(0, ...plot.markers.map((m) => m.x));
   if (plot.shade !== undefined && lastMarker > 0) {
     const shaded = plot.series[plot.shade];
-    const all = recallCurve(shaded.errors);
-    const inside = all.filter(([x]) => x <= lastMarker);
-    const next = all.find(([x]) => x > lastMarker);
-    const [xa, ya] = inside[inside.length - 1];
-    const yEnd = next ? ya + ((next[1] - ya) * (lastMarker - xa)) / (next[0] - xa) : ya;
-    const area: [number, number][] = [...inside, [lastMarker, yEnd], [lastMarker, 0], [0, 0]];
-    parts.push(`<path d="${pathOf(area)} Z" fill="${shaded.color}" fill-opacity="0.10" stroke="none"/>`);
+    parts.push(`<path d="${pathOf(aucRegion(shaded.errors, lastMarker))} Z" fill="${shaded.color}" fill-opacity="0.10" stroke="none"/>`);
   }
   // Threshold markers, their labels above the plot.
   if (plot.markerTitle) parts.push(text(M.left, M.top - 6, plot.markerTitle, 'font-size="11" font-weight="bold" fill="#333"'));
@@ -204,8 +225,8 @@ export function relposePlotSvg(errors: PairErrors[], summary: RelposeSummary, ti
     markerTitle: 'AUC',
     shade: 2,
     footer: [
-      `${summary.pairs} pairs scored, ${summary.skipped} skipped (zero GT translation), ${summary.failed} failed (NaN: beyond every threshold).`,
-      'Curves as the reference integrates them (linear between sorted errors); shaded: the area under max(rot, transl) up to 20°.',
+      `${summary.pairs} pairs scored, ${summary.skipped} skipped (zero GT translation), ${summary.failed} failed (non-finite: beyond every threshold).`,
+      'Curves: fraction of pairs with error ≤ x, linear between sorted errors; shaded: the area that AUC@20 integrates (÷ 20°).',
       `Note: ${summary.note}.`,
     ],
   });
