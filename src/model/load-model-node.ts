@@ -1,5 +1,4 @@
 /** Node: a Reloc3rModel on onnxruntime-node from a checkpoint file (safetensors or legacy .pth) and its config. */
-import { readFile } from 'node:fs/promises';
 import { DEFAULT_RELOC3R_CONFIG, parseReloc3rConfig, type Reloc3rConfig } from './config.ts';
 import { Reloc3rModel } from './reloc3r-model.ts';
 import { ortNodeRuntime } from './runtime/ort-node.ts';
@@ -23,27 +22,22 @@ export interface LoadedNodeModel {
 
 export async function loadModelNode(source: CheckpointSource, options: LoadNodeModelOptions = {}): Promise<LoadedNodeModel> {
   const config = source.configJson === null ? { ...DEFAULT_RELOC3R_CONFIG } : parseReloc3rConfig(source.configJson);
+  // Each session reads only its own byte ranges: holding the whole 1.7 GB file as well would double the peak.
   const file = await openFileRange(source.weightsPath);
-  let header;
   try {
-    header = weightIndexAsSafetensorsHeader(await readWeightIndex(file.read, file.size));
+    const header = weightIndexAsSafetensorsHeader(await readWeightIndex(file.read, file.size));
+    const t0 = performance.now();
+    const model = await Reloc3rModel.create({
+      runtime: ortNodeRuntime,
+      config,
+      header,
+      weights: file,
+      backend: options.backend ?? 'cpu',
+      numThreads: options.numThreads,
+    });
+    const sessionCreateMs = performance.now() - t0;
+    return { model, config, configFrom: source.configJson === null ? 'defaults' : 'config.json', sessionCreateMs };
   } finally {
     await file.close();
   }
-  const weights = new Uint8Array(await readFile(source.weightsPath));
-  const t0 = performance.now();
-  const model = await Reloc3rModel.create({
-    runtime: ortNodeRuntime,
-    config,
-    header,
-    weights,
-    backend: options.backend ?? 'cpu',
-    numThreads: options.numThreads,
-  });
-  return {
-    model,
-    config,
-    configFrom: source.configJson === null ? 'defaults' : 'config.json',
-    sessionCreateMs: performance.now() - t0,
-  };
 }
