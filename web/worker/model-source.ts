@@ -81,7 +81,7 @@ export async function resolveCatalogModel(
     origin: ensured.manifest.source || modelBaseUrl(model, source),
     imageSize: MODEL_CATALOG[model].imageSize,
     notices,
-    downloadedBytes: ensured.downloads.reduce((s, d) => s + d.size - d.resumedBytes, 0),
+    downloadedBytes: ensured.downloads.reduce((s, d) => s + d.size, 0),
   };
 }
 
