@@ -66,14 +66,29 @@ export class MediaElementFrameReader {
   async frameAt(timeS: number, signal?: AbortSignal): Promise<ImageBitmap> {
     throwIfAborted(signal);
     const seeked = waitForEvent(this.video, 'seeked', signal);
+    const presented = this.nextPresentedFrame();
     this.video.currentTime = timeS;
     try {
       await seeked;
+      // `seeked` can fire before the new frame reaches the compositor (seen under CPU load): wait until it is shown.
+      await presented;
     } catch (error) {
       if (signal?.aborted) throw error;
       throw new FrameInputError('decode-failed', `The browser could not show the video frame at ${timeS.toFixed(3)} s (${String(error)})`, { cause: error });
     }
     return createImageBitmap(this.video);
+  }
+
+  /** Resolves when the element presents its next frame (requestVideoFrameCallback), or after a short timeout where it never fires. */
+  private nextPresentedFrame(timeoutMs = 1000): Promise<void> {
+    if (typeof this.video.requestVideoFrameCallback !== 'function') return Promise.resolve();
+    return new Promise<void>((resolve) => {
+      const timer = setTimeout(resolve, timeoutMs);
+      this.video.requestVideoFrameCallback(() => {
+        clearTimeout(timer);
+        resolve();
+      });
+    });
   }
 
   close(): void {
