@@ -4,6 +4,7 @@ import { resolve } from 'node:path';
 import { isolationHeaders } from './vite.config';
 import { makeOrientedJpeg, makeTranslucentPng, nodePreprocessPixels } from './tests/browser/support/preprocess-commands.ts';
 import { ffmpegFrames } from './tests/browser/support/video-commands.ts';
+import { cliPose } from './tests/browser/support/cli-commands.ts';
 
 /** ../shared (golden data, real data sets) as the browser sees it through Vite's /@fs/ route. */
 const sharedDir = resolve(import.meta.dirname, '../shared');
@@ -33,7 +34,7 @@ export default defineConfig({
         test: {
           name: 'browser',
           include: ['tests/browser/**/*.test.ts'],
-          provide: { sharedUrl: `/@fs${sharedDir}` },
+          provide: { sharedUrl: `/@fs${sharedDir}`, sharedPath: sharedDir },
           // Local Hugging Face stand-in for the weights download/cache tests (inject('hfServerUrl')).
           globalSetup: ['tests/support/hf-server-setup.ts'],
           browser: {
@@ -42,7 +43,7 @@ export default defineConfig({
             api: { host: '127.0.0.1' },
             provider: playwright({ launchOptions: { executablePath: '/usr/bin/chromium', args: chromiumArgs } }),
             instances: [{ browser: 'chromium' }],
-            commands: { nodePreprocessPixels, makeOrientedJpeg, makeTranslucentPng, ffmpegFrames },
+            commands: { nodePreprocessPixels, makeOrientedJpeg, makeTranslucentPng, ffmpegFrames, cliPose },
           },
         },
       },
