@@ -175,6 +175,38 @@ describe('pair app (local checkpoint file)', () => {
     await expect.poll(() => p.getByTestId('image-slot-2').textContent()).toContain('view2.png');
   });
 
+  it('dropping two files fills both slots; swap exchanges them; the credited example pair loads and runs', async () => {
+    const p = page();
+    const names = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
+    await p.evaluate(async (files) => {
+      const dt = new DataTransfer();
+      for (const name of files) dt.items.add(new File([await (await fetch(`examples/${name}`)).blob()], `dropped-${name}`, { type: 'image/jpeg' }));
+      const zone = document.querySelector('[data-testid=image-slot-2]')!;
+      zone.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
+      zone.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    }, names);
+    // The first dropped file goes where it was dropped, the second into the other slot.
+    await expect.poll(() => p.getByTestId('image-slot-2').textContent()).toContain(`dropped-${names[0]} · 640×480 · JPEG`);
+    await expect.poll(() => p.getByTestId('image-slot-1').textContent()).toContain(`dropped-${names[1]}`);
+    await p.getByRole('button', { name: 'Swap images' }).click();
+    expect(await p.getByTestId('image-slot-1').textContent()).toContain(`dropped-${names[0]}`);
+    expect(await p.getByTestId('image-slot-2').textContent()).toContain(`dropped-${names[1]}`);
+
+    await p.getByRole('button', { name: 'Use example pair' }).click();
+    await expect.poll(() => p.getByTestId('image-slot-1').textContent()).toContain(`${names[0]} · 640×480`);
+    await expect.poll(() => p.getByTestId('image-slot-2').textContent()).toContain(`${names[1]} · 640×480`);
+    const r = await runAndWait();
+    expect(r.inputShape1).toEqual([224, 224]);
+    expect(await p.getByTestId('example-credit').textContent()).toMatch(/TUM RGB-D .*CC BY 4\.0/);
+    const attribution = await p.evaluate(async () => (await fetch('examples/ATTRIBUTION.md')).text());
+    expect(attribution).toContain('Creative Commons Attribution 4.0');
+
+    await p.getByLabel('Image 1', { exact: true }).setInputFiles(goldenImages.view1);
+    await p.getByLabel('Image 2', { exact: true }).setInputFiles(goldenImages.view2);
+    await expect.poll(() => p.getByTestId('image-slot-1').textContent()).toContain('view1.png');
+    await expect.poll(() => p.getByTestId('image-slot-2').textContent()).toContain('view2.png');
+  });
+
   it('cancel drops a queued run and stops the running one (no result shown); the app stays usable', async () => {
     const p = page();
     await p.getByRole('radio', { name: '512', exact: true }).check(); // slower runs: the cancel lands mid-run
@@ -182,7 +214,11 @@ describe('pair app (local checkpoint file)', () => {
     const resultBefore = await p.getByTestId('numbers').getAttribute('data-result');
     await p.getByRole('button', { name: 'Run', exact: true }).click();
     await p.getByRole('button', { name: 'Run again' }).click();
-    await expect.poll(() => p.getByTestId('run-status').textContent()).toContain('(1 more queued)');
+    // Cancel while the first run is inside its last network pass (the decoder), with the second one queued.
+    await p.waitForFunction(() => {
+      const t = document.querySelector('[data-testid=run-status]')?.textContent ?? '';
+      return t.startsWith('Decoding the pair') && t.endsWith('(1 more queued)');
+    }, null, { polling: 10, timeout: 60_000 });
     await p.getByRole('button', { name: 'Cancel run' }).click();
     await expect.poll(() => p.getByTestId('run-status').textContent(), { timeout: 60_000 }).toBe('Run cancelled');
     expect(await pairsDrawn()).toBe(pairsBefore);
