@@ -133,12 +133,16 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
     const choice = st.modelChoice;
     const catalog = isModelId(choice) ? (choice as ModelId) : null;
     show(localRow, choice === 'local');
-    const cached = catalog ? cache?.entries.find((e) => e.model === catalog && e.complete) : undefined;
+    const entry = catalog ? cache?.entries.find((e) => e.model === catalog) : undefined;
     const loading = model.loading;
-    show(loadButton, catalog !== null);
+    show(loadButton, catalog !== null && loading === null);
     if (catalog) {
       const isLoaded = model.loaded?.model === catalog && model.loaded.source === 'catalog';
-      setText(loadButton, isLoaded ? `Reload ${catalog}` : cached ? `Load ${catalog}` : `Download ${catalog} (${formatBytes(MODEL_CATALOG[catalog].approxBytes)})`);
+      setText(loadButton,
+        isLoaded ? `Reload ${catalog}`
+          : entry?.complete ? `Load ${catalog}`
+            : entry ? `Resume download of ${catalog}`
+              : `Download ${catalog} (${formatBytes(MODEL_CATALOG[catalog].approxBytes)})`);
     }
     loadButton.disabled = loading !== null;
     fileLabel.classList.toggle('disabled', loading !== null);
@@ -175,7 +179,7 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
         L.fallbackReason ? h('div', { class: 'hint', 'data-testid': 'fallback-reason' }, `Why: ${L.fallbackReason}`) : null,
       );
     } else {
-      setChildren(loadedText, h('span', { class: 'dot', 'aria-hidden': 'true' }), h('span', { class: 'hint' }, 'No model loaded'));
+      setChildren(loadedText, h('span', { class: 'dot', 'aria-hidden': 'true' }), h('span', { class: 'muted' }, 'No model loaded'));
     }
 
     if (capabilities && capabilities !== prev?.capabilities) {

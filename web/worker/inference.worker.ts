@@ -43,13 +43,16 @@ function messageOf(e: unknown): string {
 }
 
 const threads = wasmThreadCount(scope.crossOriginIsolated, navigator.hardwareConcurrency);
-const probe = probeWebGpu((navigator as { gpu?: GpuLike }).gpu);
-const capabilities: Promise<Capabilities> = probe.then(({ capability }) => ({
-  webgpu: capability,
-  crossOriginIsolated: scope.crossOriginIsolated,
-  wasmThreads: threads,
-  hardwareConcurrency: navigator.hardwareConcurrency || 1,
-}));
+let capabilitiesPromise: Promise<Capabilities> | null = null;
+function capabilities(): Promise<Capabilities> {
+  capabilitiesPromise ??= probeWebGpu((navigator as { gpu?: GpuLike }).gpu).then(({ capability }) => ({
+    webgpu: capability,
+    crossOriginIsolated: scope.crossOriginIsolated,
+    wasmThreads: threads,
+    hardwareConcurrency: navigator.hardwareConcurrency || 1,
+  }));
+  return capabilitiesPromise;
+}
 
 let runtimePromise: Promise<OrtRuntime> | null = null;
 /** ORT is imported lazily: its own chunk, which its pthread workers import without running this file. */
@@ -99,7 +102,7 @@ async function createModel(resolved: ResolvedCheckpoint, backend: RunBackend, dt
 }
 
 async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<LoadedModelInfo> {
-  const caps = await capabilities;
+  const caps = await capabilities();
   const choice = chooseBackend(caps.webgpu, req.backend, req.dtype);
   const id = req.requestId;
   let resolved: ResolvedCheckpoint;
@@ -321,16 +324,21 @@ async function handle(req: WorkerRequest): Promise<void> {
   }
 }
 
-scope.onmessage = (ev: MessageEvent<WorkerRequest>) => {
-  const req = ev.data;
-  handle(req).catch((e: unknown) => postError('requestId' in req ? req.requestId : null, e, 'internal'));
-};
-scope.onmessageerror = () => post({ type: 'error', requestId: null, code: 'internal', message: 'a message to the worker could not be read' });
-scope.addEventListener('error', (ev: ErrorEvent) => {
-  post({ type: 'error', requestId: null, code: 'internal', message: `worker error: ${ev.message}` });
-});
-scope.addEventListener('unhandledrejection', (ev: PromiseRejectionEvent) => {
-  post({ type: 'error', requestId: null, code: 'internal', message: `worker error: ${messageOf(ev.reason)}` });
-});
+function startWorker(): void {
+  scope.onmessage = (ev: MessageEvent<WorkerRequest>) => {
+    const req = ev.data;
+    handle(req).catch((e: unknown) => postError('requestId' in req ? req.requestId : null, e, 'internal'));
+  };
+  scope.onmessageerror = () => post({ type: 'error', requestId: null, code: 'internal', message: 'a message to the worker could not be read' });
+  scope.addEventListener('error', (ev: ErrorEvent) => {
+    post({ type: 'error', requestId: null, code: 'internal', message: `worker error: ${ev.message}` });
+  });
+  scope.addEventListener('unhandledrejection', (ev: PromiseRejectionEvent) => {
+    post({ type: 'error', requestId: null, code: 'internal', message: `worker error: ${messageOf(ev.reason)}` });
+  });
+  void capabilities().then((c) => post({ type: 'ready', capabilities: c }));
+}
 
-void capabilities.then((c) => post({ type: 'ready', capabilities: c }));
+// ORT's WASM thread pool starts workers ("em-pthread") from ORT's own chunk, which imports shared bundler helpers
+// from this chunk, so this file also runs in each of them: only the real inference worker may start.
+if (!scope.name.startsWith('em-pthread')) startWorker();
