@@ -84,7 +84,9 @@ export function startApp(root: HTMLElement): void {
         return;
       case 'queued':
         if (isLoad && s.model.loading) set({ model: { ...s.model, loading: { ...s.model.loading, queued: true } } });
-        if (isRun && ev.requestId === s.run.active[0]) set({ run: { ...s.run, stageText: 'Queued behind the model load…' } });
+        if (isRun && ev.requestId === s.run.active[0]) {
+          set({ run: { ...s.run, stageText: s.model.loading ? 'Waiting for the model to load…' : 'Queued…' } });
+        }
         return;
       case 'progress':
         if (isLoad && s.model.loading) {

@@ -60,7 +60,7 @@ function zone(index: 0 | 1, actions: Actions): Zone {
 
 export function imagePanel(store: Store<AppState>, actions: Actions): HTMLElement {
   const zones: [Zone, Zone] = [zone(0, actions), zone(1, actions)];
-  const swap = h('button', { type: 'button', onclick: () => actions.swapImages() }, '⇄ Swap images');
+  const swap = h('button', { type: 'button', onclick: () => actions.swapImages() }, h('span', { 'aria-hidden': 'true' }, '⇄'), 'Swap images');
   const example = h('button', { type: 'button', onclick: () => actions.useExamplePair() }, 'Use example pair');
 
   const resName = uniqueId('resolution');
