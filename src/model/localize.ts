@@ -17,9 +17,11 @@
  * query each time: 4 (6) encoder + 2 (3) decoder passes per query). Both share this loop, so their poses are
  * identical.
  *
- * Differences from the reference, which only supports keyframes = first and last frame:
- * - Keyframes may be any two distinct frames; the queries are all other frames, in index order (frames before
- *   A, between, and after B alike). A result is yielded for every frame, keyframes included.
+ * Differences from the reference. `wild_visloc.py` has no keyframe option: its database is always the first and
+ * the last sampled frame, and the queries are the frames k = 1..N-2 between them. Here:
+ * - Keyframes may be any two distinct frames (A may come after B); the queries are all other frames, in index
+ *   order (frames before A, between, and after B alike). With the default [0, N-1] this is the reference.
+ *   A result is yielded for every frame, keyframes included (A = identity, B = its keyframe pose).
  * - Sequential mode: the third database view is the most recently localized query (the previous frame in index
  *   order that is not a keyframe). With first/last keyframes that is the reference's frame k-1 for k > 1; the
  *   first query has only A and B. Like the reference it is used even when its own pose was flagged degenerate.
@@ -174,7 +176,7 @@ interface PairTimes {
 
 /** What differs between the strategies: how a view is held, and how a (database, query) pair is run. */
 interface PairRunner {
-  /** Prepares a view (cached: one encoder pass); adds to times.encode. */
+  /** Prepares a view (cached: one encoder pass); adds to times.encode. The caller checks for an abort after it. */
   hold(image: PreprocessedImage, times: PairTimes): Promise<HeldView>;
   /** View-2 head with view 1 = db, view 2 = query: T_dbFromQuery. */
   relate(db: HeldView, query: HeldView, times: PairTimes): Promise<Mat4Rows>;
@@ -187,7 +189,6 @@ function cachedRunner(model: Reloc3rModel, stop: () => void): PairRunner {
       const t0 = performance.now();
       const enc = await encodeImage(model, image);
       times.encode += performance.now() - t0;
-      stop();
       return { image: null, enc };
     },
     async relate(db, query, times) {
@@ -268,8 +269,10 @@ export async function* localizeSequence(
   };
 
   const held: HeldView[] = [];
+  /** Registers a held view for release, then checks for an abort (so an aborted run still frees it). */
   const keep = (v: HeldView): HeldView => {
     held.push(v);
+    stop();
     return v;
   };
   const drop = (v: HeldView): void => {
