@@ -128,7 +128,7 @@ describe('errors', () => {
     writeFileSync(path, 'just some text, not a JPEG\n');
     const e = await errorOf(decodeImageFile(path));
     expect(e.code).toBe('not-an-image');
-    expect(e.message).toBe('notes.jpg: not an image (expected a JPEG, PNG, WebP or GIF file)');
+    expect(e.message).toBe('notes.jpg: not an image (expected a JPEG, PNG, WebP, AVIF or GIF file)');
   });
 
   it('truncated JPEG', async () => {
@@ -171,5 +171,19 @@ describe('errors', () => {
     expect(missing.code).toBe('unreadable');
     expect(missing.message).toBe(`${join(dir, 'nope.jpg')}: cannot read the file (no such file)`);
     expect((await errorOf(decodeImageFile(dir))).message).toContain('is a directory');
+  });
+});
+
+describe('AVIF input (Node)', () => {
+  it('decodes an AVIF photo like the browser app accepts it', async () => {
+    const { default: sharpLib } = await import('sharp');
+    const { decodeImageBytes } = await import('../src/model/image-decode-node.ts');
+    const pixels = Buffer.alloc(64 * 48 * 3);
+    for (let i = 0; i < pixels.length; i += 3) pixels[i] = 200; // red
+    const avif = await sharpLib(pixels, { raw: { width: 64, height: 48, channels: 3 } }).avif({ lossless: true }).toBuffer();
+    const decoded = await decodeImageBytes(new Uint8Array(avif), 'red.avif');
+    expect([decoded.width, decoded.height]).toEqual([64, 48]);
+    expect(Math.abs(decoded.data[0] - 200)).toBeLessThanOrEqual(2);
+    expect(decoded.data[1]).toBeLessThanOrEqual(2);
   });
 });

@@ -8,9 +8,9 @@ describe('image sets', () => {
   it('orders images by natural name order and lists what it leaves out', () => {
     const set = orderImageFiles([
       file('IMG_10.jpg', 'image/jpeg'), file('IMG_2.jpg', 'image/jpeg'), file('IMG_1.png'), file('notes.txt', 'text/plain'),
-      file('IMG_3.HEIC', 'image/heic'), file('scan.tiff', 'image/tiff'),
+      file('IMG_3.HEIC', 'image/heic'), file('scan.tiff', 'image/tiff'), file('IMG_4.avif'),
     ]);
-    expect(set.files.map((f) => f.name)).toEqual(['IMG_1.png', 'IMG_2.jpg', 'IMG_10.jpg']);
+    expect(set.files.map((f) => f.name)).toEqual(['IMG_1.png', 'IMG_2.jpg', 'IMG_4.avif', 'IMG_10.jpg']);
     expect(set.ignored.map((f) => f.name)).toEqual(['notes.txt', 'IMG_3.HEIC', 'scan.tiff']);
     expect(set.ignored[1].reason).toMatch(/HEIC\/HEIF photos can't be decoded by this browser/);
   });

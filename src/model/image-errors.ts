@@ -38,7 +38,7 @@ function describe(code: ImageErrorCode, d: ImageErrorDetails): string {
     case 'unreadable':
       return `cannot read the file${d.cause ? ` (${d.cause})` : ''}`;
     case 'not-an-image':
-      return 'not an image (expected a JPEG, PNG, WebP or GIF file)';
+      return 'not an image (expected a JPEG, PNG, WebP, AVIF or GIF file)';
     case 'unsupported-format':
       return `${d.format ?? 'this'} images are not supported; convert it to JPEG or PNG`;
     case 'heic-unsupported':

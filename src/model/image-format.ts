@@ -7,11 +7,11 @@ import { ImageDecodeError } from './image-errors.ts';
 
 export type ImageFormat = 'jpeg' | 'png' | 'webp' | 'gif' | 'heic' | 'avif' | 'tiff' | 'bmp' | 'jxl' | 'jp2' | 'unknown';
 
-/** Formats both decoders accept. */
-export const SUPPORTED_FORMATS: readonly ImageFormat[] = ['jpeg', 'png', 'webp', 'gif'];
+/** Formats both decoders accept (sharp decodes AVIF through libheif; Chromium, Firefox and Safari natively; Pillow 13 has it too). */
+export const SUPPORTED_FORMATS: readonly ImageFormat[] = ['jpeg', 'png', 'webp', 'avif', 'gif'];
 
-/** What the browser app accepts: the shared formats plus AVIF, which Chromium, Firefox and Safari decode. */
-export const BROWSER_APP_FORMATS: readonly ImageFormat[] = [...SUPPORTED_FORMATS, 'avif'];
+/** What the browser app accepts: the same set as the CLI. */
+export const BROWSER_APP_FORMATS: readonly ImageFormat[] = SUPPORTED_FORMATS;
 
 const HEIF_BRANDS = new Set(['heic', 'heix', 'hevc', 'hevx', 'heim', 'heis', 'hevm', 'hevs', 'mif1', 'msf1', 'mif2']);
 const AVIF_BRANDS = new Set(['avif', 'avis']);

@@ -8,11 +8,11 @@ import { FrameInputError } from './frame-input-error.ts';
 
 /** Image types the decoders take (by MIME type or, when the browser gives none, by extension). */
 const IMAGE_TYPES: Readonly<Record<string, string>> = {
-  'image/jpeg': 'jpeg', 'image/png': 'png', 'image/webp': 'webp', 'image/gif': 'gif',
+  'image/jpeg': 'jpeg', 'image/png': 'png', 'image/webp': 'webp', 'image/avif': 'avif', 'image/gif': 'gif',
 };
-const IMAGE_EXTENSIONS: Readonly<Record<string, string>> = { jpg: 'jpeg', jpeg: 'jpeg', jfif: 'jpeg', png: 'png', webp: 'webp', gif: 'gif' };
+const IMAGE_EXTENSIONS: Readonly<Record<string, string>> = { jpg: 'jpeg', jpeg: 'jpeg', jfif: 'jpeg', png: 'png', webp: 'webp', avif: 'avif', gif: 'gif' };
 const HEIF_EXTENSIONS = new Set(['heic', 'heif', 'hif']);
-const OTHER_IMAGE_EXTENSIONS = new Set(['avif', 'tif', 'tiff', 'bmp', 'jxl', 'jp2', 'dng', 'raw', 'cr2', 'nef', 'arw', 'svg']);
+const OTHER_IMAGE_EXTENSIONS = new Set(['tif', 'tiff', 'bmp', 'jxl', 'jp2', 'dng', 'raw', 'cr2', 'nef', 'arw', 'svg']);
 const VIDEO_EXTENSIONS = new Set(['mp4', 'm4v', 'mov', 'webm', 'mkv', 'avi', 'mpg', 'mpeg', 'ts', 'm2ts', 'mts', 'ogv', '3gp', 'wmv', 'flv']);
 
 export interface IgnoredFile {
@@ -51,7 +51,7 @@ function classify(file: File): FileKind {
     return { kind: 'ignored', reason: "HEIC/HEIF photos can't be decoded by this browser; export them as JPEG" };
   }
   if (type.startsWith('image/') || OTHER_IMAGE_EXTENSIONS.has(ext)) {
-    return { kind: 'ignored', reason: 'image format not supported; use JPEG, PNG, WebP or GIF' };
+    return { kind: 'ignored', reason: 'image format not supported; use JPEG, PNG, WebP, AVIF or GIF' };
   }
   if (type.startsWith('video/') || VIDEO_EXTENSIONS.has(ext)) return { kind: 'video' };
   return { kind: 'ignored', reason: 'not an image or a video' };
