@@ -62,8 +62,9 @@ function build(
   checkpoint: Checkpoint,
   which: 'encoder' | 'decoder',
   attention: 'plain' | 'mha' = 'plain',
+  computeType: 'float32' | 'float16' = 'float32',
 ): { built: BuiltGraph; model: Model } {
-  const opts = { computeType: 'float32' as const, attention, layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, 'whole-file', 'model.safetensors') };
+  const opts = { computeType, attention, layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, 'whole-file', 'model.safetensors') };
   const built = which === 'encoder' ? buildEncoderGraph(config, checkpoint, opts) : buildDecoderGraph(config, checkpoint, opts);
   return { built, model: decode(built.model) };
 }
@@ -164,5 +165,66 @@ describe('graphs of the full-size architecture (built from a header alone)', () 
     const enc = build(config, ck, 'encoder').built.keys.length;
     const dec = build(config, ck, 'decoder').built.keys.length;
     expect(enc + dec).toBe(606);
+  });
+});
+
+describe('float16 compute graphs (for WebGPU with shader-f16)', () => {
+  const config = { ...DEFAULT_RELOC3R_CONFIG };
+  const inF32 = (key: string) => /^(pose_head|dec_norm)\./.test(key);
+  const producer = (model: Model, value: string) => model.graph.node.find((n) => (n as { output?: string[] }).output?.includes(value));
+
+  it.each(['F16', 'F32'] as const)('%s weights: dec_norm and the pose head take float32 weights, everything else float16', (dtype) => {
+    const ck = syntheticCheckpoint(config, dtype);
+    for (const which of ['encoder', 'decoder'] as const) {
+      const { built, model } = build(config, ck, which, 'plain', 'float16');
+      for (const key of built.keys) {
+        const uses = consumers(model, key);
+        const want = inF32(key) ? onnx.TensorProto.DataType.FLOAT : onnx.TensorProto.DataType.FLOAT16;
+        const stored = dtype === 'F16' ? onnx.TensorProto.DataType.FLOAT16 : onnx.TensorProto.DataType.FLOAT;
+        if (want === stored) {
+          expect(uses.every(({ n }) => n.opType in WEIGHT_SLOTS), key).toBe(true);
+        } else {
+          expect(uses.map(({ n }) => n.opType), key).toEqual(['Cast']);
+          expect(uses[0].n.attribute[0].i, key).toBe(want);
+        }
+      }
+    }
+  });
+
+  it('scales q by 1/sqrt(head_dim) before q·kᵀ in float16 (1/8, exact), after it in float32 (the reference order)', () => {
+    const ck = syntheticCheckpoint(config, 'F16');
+    for (const which of ['encoder', 'decoder'] as const) {
+      const f16 = build(config, ck, which, 'plain', 'float16').model;
+      const softmaxes = f16.graph.node.filter((n) => n.opType === 'Softmax');
+      expect(softmaxes.length).toBe(which === 'encoder' ? config.encDepth : config.decDepth * 4);
+      for (const sm of softmaxes) {
+        const scores = producer(f16, sm.input[0])!;
+        expect(scores.opType).toBe('MatMul');
+        const scaled = producer(f16, scores.input[0])!;
+        expect(scaled.opType).toBe('Mul');
+        const c = f16.graph.initializer.find((t) => t.name === scaled.input[1]) as { dataType: number; dims: number[]; rawData: Uint8Array } | undefined;
+        expect(c?.dataType).toBe(onnx.TensorProto.DataType.FLOAT16);
+        expect(c?.dims).toEqual([]);
+        expect(new DataView(c!.rawData.buffer, c!.rawData.byteOffset).getUint16(0, true)).toBe(0x3000); // 0.125
+      }
+      const f32 = build(config, syntheticCheckpoint(config, 'F32'), which).model;
+      for (const sm of f32.graph.node.filter((n) => n.opType === 'Softmax')) {
+        const mul = producer(f32, sm.input[0])!;
+        expect(mul.opType).toBe('Mul');
+        expect(producer(f32, mul.input[0])!.opType).toBe('MatMul');
+      }
+    }
+  });
+
+  it('decoder: the f16 stream is cast to float32 once per view, before dec_norm', () => {
+    const { model } = build(config, syntheticCheckpoint(config, 'F16'), 'decoder', 'plain', 'float16');
+    // F16-stored dec_norm.weight reaches its LayerNorms through one Cast to float32.
+    const decNorms = model.graph.node.filter((n) => n.opType === 'LayerNormalization' && producer(model, n.input[1])?.input[0] === 'dec_norm.weight');
+    expect(decNorms).toHaveLength(2);
+    for (const ln of decNorms) {
+      const cast = producer(model, ln.input[0])!;
+      expect(cast.opType).toBe('Cast');
+      expect(cast.attribute[0].i).toBe(onnx.TensorProto.DataType.FLOAT);
+    }
   });
 });

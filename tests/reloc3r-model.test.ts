@@ -186,7 +186,7 @@ describe('Reloc3rModel behaviour', () => {
     const err = Math.max(maxAbsDiff(out.view1.rot9, c.rot9[0]), maxAbsDiff(out.view2.rot9, c.rot9[1]), maxAbsDiff(out.view2.t, c.t[1]));
     console.info(`[fp16 compute, onnxruntime-node cpu] case-224 max |Δ| raw = ${err}`);
     expect(err).toBeLessThan(5e-3);
-    expect(err).toBeGreaterThan(1e-6); // it really ran in half precision
+    expect(err).toBeGreaterThan(1e-6); // weights rounded to f16 (ORT CPU keeps f32 activations: see fp16-emulation.test.ts)
     await m.dispose();
   });
 

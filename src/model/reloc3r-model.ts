@@ -50,6 +50,11 @@ export interface Reloc3rModelOptions {
   weightsFileName?: string;
   /** Also return intermediate tensors (enc_norm and dec_norm outputs). */
   debugOutputs?: boolean;
+  /**
+   * Rewrites each graph before its session is created (debugging/validation, e.g. emulateFloat16Storage from
+   * graph/fp16-emulation.ts). Inputs, outputs and external initializers must stay as they are.
+   */
+  transformGraph?: (model: Uint8Array, graph: 'encoder' | 'decoder') => Uint8Array;
 }
 
 /** One image's encoder output, reusable across decode calls. */
@@ -156,12 +161,13 @@ export class Reloc3rModel {
     const sessionConfig = { backend, numThreads: opts.numThreads };
     // One graph at a time: its protobuf can be dropped once its session exists.
     const encGraph = buildEncoderGraph(config, checkpoint, graphOpts);
-    const encoder = await runtime.createSession(encGraph.model, await externalData(encGraph, opts.weights, kind), sessionConfig);
+    const transform = opts.transformGraph ?? ((m: Uint8Array) => m);
+    const encoder = await runtime.createSession(transform(encGraph.model, 'encoder'), await externalData(encGraph, opts.weights, kind), sessionConfig);
     let decoder: InferenceSession;
     let decGraph: BuiltGraph;
     try {
       decGraph = buildDecoderGraph(config, checkpoint, graphOpts);
-      decoder = await runtime.createSession(decGraph.model, await externalData(decGraph, opts.weights, kind), sessionConfig);
+      decoder = await runtime.createSession(transform(decGraph.model, 'decoder'), await externalData(decGraph, opts.weights, kind), sessionConfig);
     } catch (err) {
       await encoder.release();
       throw err;

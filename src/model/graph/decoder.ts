@@ -81,13 +81,15 @@ export function buildDecoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint,
     f2 = net.scope(`view2/dec_blocks.${i}`, () => decoderBlock(net, config, i, p2, p1, views[1].rope, views[0].rope));
   }
   [f1, f2].forEach((f, v) => {
-    net.scope(`view${v + 1}`, () => {
-      const normed = net.layerNorm(f, 'dec_norm');
+    // dec_norm and the head in float32 whatever the compute type (reference: LayerNorm is fp32 under autocast,
+    // and autocast is disabled for the head).
+    net.scope(`view${v + 1}`, () => net.float32Region((toFloat32) => {
+      const normed = net.layerNorm(toFloat32(f), 'dec_norm');
       const head = poseHead(net, config, normed);
       net.output(head.rot9, DECODER_IO.rot9[v], [1, 9]);
       net.output(head.t, DECODER_IO.t[v], [1, 3]);
       if (opts.debugOutputs) net.output(normed, DECODER_IO.decOut[v], [views[v].n, dd]);
-    });
+    }));
   });
   const nodeCount = g.nodeCount;
   return { ...net.finish(), nodeCount };

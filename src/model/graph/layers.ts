@@ -5,6 +5,13 @@
  *
  * dtype-parametric: activations are in `computeType`; a stored weight of another dtype gets one Cast
  * (ORT folds it at load). Graph inputs and outputs stay float32 (cast at the boundary).
+ *
+ * float16 numerics (ort-performance.md §5; the reference's AMP eval is the model): LayerNormalization keeps its
+ * statistics in f32 inside both GPU EPs, and Softmax in f16 is accurate enough, so neither is wrapped in Casts.
+ * Attention scores: q is multiplied by the scale (1/8 for head_dim 64, exact in f16) *before* q·kᵀ, so the
+ * f16 MatMul accumulates values 8x smaller (no overflow of the unscaled dot product). The residual stream stays
+ * f16, as under torch autocast. The pose head runs in float32 (`float32Region`), as the reference does with
+ * autocast disabled for it; decoder.ts also applies dec_norm there, on the f16 stream cast up.
  */
 import type { Checkpoint, WeightDtype } from '../checkpoint.ts';
 import { type Dim, ElemType, OnnxGraphBuilder, float } from './onnx-builder.ts';
@@ -32,7 +39,8 @@ export interface RopeValues {
 
 export class NetBuilder {
   readonly g: OnnxGraphBuilder;
-  readonly elem: ElemType;
+  /** Element type of the activations being built: the compute type, or FLOAT inside `float32Region`. */
+  private elemNow: ElemType;
   private readonly weightValues = new Map<string, string>();
   private readonly usedKeys: string[] = [];
 
@@ -44,25 +52,46 @@ export class NetBuilder {
     readonly attention: AttentionKind = 'plain',
   ) {
     this.g = new OnnxGraphBuilder(name);
-    this.elem = COMPUTE_ELEM[computeType];
+    this.elemNow = COMPUTE_ELEM[computeType];
   }
 
-  /** Value name of a checkpoint tensor in the compute type (external initializer, plus a Cast if needed). */
+  /** Element type of the activations at this point of the build. */
+  get elem(): ElemType {
+    return this.elemNow;
+  }
+
+  /**
+   * Builds `fn` with float32 activations and weights whatever the compute type (the pose head). `toFloat32`
+   * casts a value of the compute type into the region; values returned by `fn` are float32.
+   */
+  float32Region<T>(fn: (toFloat32: (v: string) => string) => T): T {
+    const saved = this.elemNow;
+    this.elemNow = ElemType.FLOAT;
+    try {
+      return fn((v) => (saved === ElemType.FLOAT ? v : this.g.node('Cast', [v], { to: ElemType.FLOAT })));
+    } finally {
+      this.elemNow = saved;
+    }
+  }
+
+  /** Value name of a checkpoint tensor in the current element type (external initializer, plus a Cast if needed). */
   w(key: string): string {
-    const hit = this.weightValues.get(key);
+    const cacheKey = `${this.elemNow}:${key}`;
+    const hit = this.weightValues.get(cacheKey);
     if (hit) return hit;
-    if (!this.checkpoint.tensors.has(key)) throw new Error(`graph needs tensor ${key}, not in the checkpoint`);
-    this.usedKeys.push(key);
+    const tensor = this.checkpoint.tensors.get(key);
+    if (!tensor) throw new Error(`graph needs tensor ${key}, not in the checkpoint`);
     // The initializer is created in finish(), once the layout of all used keys is known.
-    const stored = STORED_ELEM[this.checkpoint.tensors.get(key)!.dtype];
-    const value = stored === this.elem ? key : this.g.scope(key, () => this.g.node('Cast', [key], { to: this.elem }));
-    this.weightValues.set(key, value);
+    if (!this.usedKeys.includes(key)) this.usedKeys.push(key);
+    const stored = STORED_ELEM[tensor.dtype];
+    const value = stored === this.elemNow ? key : this.g.scope(key, () => this.g.node('Cast', [key], { to: this.elemNow }));
+    this.weightValues.set(cacheKey, value);
     return value;
   }
 
-  /** A float scalar/vector constant in the compute type. */
+  /** A float scalar/vector constant in the current element type. */
   constant(values: readonly number[], dims: readonly number[] = [values.length]): string {
-    return this.computeType === 'float16' ? this.g.float16s(values, dims) : this.g.float32s(values, dims);
+    return this.elemNow === ElemType.FLOAT16 ? this.g.float16s(values, dims) : this.g.float32s(values, dims);
   }
 
   /** A float32 graph input, cast to the compute type. */
@@ -139,7 +168,13 @@ export class NetBuilder {
   /** softmax(q·kᵀ·scale)·v on [.., heads, Nq, d] and [.., heads, Nk, d]. */
   private attentionCore(q: string, k: string, v: string, headDim: number): string {
     const kt = this.g.node('Transpose', [k], { perm: [0, 2, 1] });
-    const scores = this.g.node('Mul', [this.g.node('MatMul', [q, kt]), this.constant([1 / Math.sqrt(headDim)], [])]);
+    const scale = this.constant([1 / Math.sqrt(headDim)], []);
+    // float16: scale q first, so the f16 MatMul never holds the unscaled q·k (8x larger at head_dim 64).
+    // float32 keeps the reference's order (scores · scale), which the parity tests pin.
+    const scores =
+      this.elemNow === ElemType.FLOAT16
+        ? this.g.node('MatMul', [this.g.node('Mul', [q, scale]), kt])
+        : this.g.node('Mul', [this.g.node('MatMul', [q, kt]), scale]);
     return this.g.node('MatMul', [this.g.node('Softmax', [scores], { axis: -1 }), v]);
   }
 
