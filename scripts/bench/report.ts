@@ -1,0 +1,210 @@
+/**
+ * The `npm run bench` report: one JSON object (BenchReport) and its markdown rendering (renderMarkdown), written
+ * side by side as results/bench-<date>.json and .md. Ratios are each backend's median over onnxruntime-node's
+ * median for the same stage and input, measured in the same run.
+ */
+import { formatMs, formatRatio, type BackendBenchRun, type BenchStage, type PairBenchResult } from '../../src/model/bench-stages.ts';
+import type { MachineInfo } from './machine.ts';
+
+export interface VideoBenchRow {
+  resolution: string;
+  /** 'pair' (each query against both keyframes) or 'seq'. */
+  mode: string;
+  queriesPerRun: number;
+  rounds: number;
+  cachedFramesPerSecond: number;
+  naiveFramesPerSecond: number;
+  speedup: number;
+  /** Upper bound of the speed-up from operation counts. */
+  ceilingOpCount: number;
+  /** From the measured encoder and decoder pass times. */
+  ceilingMeasured: number;
+  maxPoseDiff: number;
+}
+
+export interface BenchReport {
+  kind: 'reloc3r-bench';
+  version: 1;
+  /** YYYY-MM-DD (UTC) */
+  date: string;
+  createdAt: string;
+  command: string;
+  machine: MachineInfo;
+  model: { description: string; checkpoint: string; bytes: number; layoutCheck: string };
+  images: string[];
+  options: { modes: (224 | 512)[]; runs: number; warmup: number; threads: number; chromiumThreads: number[]; backends: string[] };
+  /** fp32 rows, onnxruntime-node first. */
+  backends: BackendBenchRun[];
+  /** fp16 checkpoint loaded with fp32 compute (cast at load): session creation and memory only. */
+  fp16: BackendBenchRun[];
+  fp16Source: string | null;
+  video: VideoBenchRow[];
+  /** Failures of whole parts of the run (a backend that did not start, the video bench missing, ...). */
+  errors: string[];
+  wallSeconds: number;
+}
+
+const STAGE_COLUMNS: [BenchStage, string][] = [
+  ['preprocess', 'Preprocess / image'],
+  ['encoder', 'Encoder / image'],
+  ['decoderHead', 'Decoder + head'],
+  ['posesAveraging', 'SVD + motion avg.'],
+  ['pair', 'Whole pair'],
+];
+
+const BASELINE_ID = 'node-cpu';
+
+function resultFor(run: BackendBenchRun, mode: number): PairBenchResult | undefined {
+  return run.results.find((r) => r.mode === mode);
+}
+
+/** Median of `stage` for `run` over onnxruntime-node's, same input; NaN when either is missing. */
+export function ratioToNode(report: Pick<BenchReport, 'backends'>, run: BackendBenchRun, mode: number, stage: BenchStage): number {
+  const base = report.backends.find((b) => b.id === BASELINE_ID);
+  const a = resultFor(run, mode)?.stages[stage].medianMs;
+  const b = base ? resultFor(base, mode)?.stages[stage].medianMs : undefined;
+  return a !== undefined && b !== undefined && b > 0 ? a / b : NaN;
+}
+
+const mib = (v: number | null): string => (v === null || !Number.isFinite(v) ? '–' : `${v} MiB`);
+const memoryKind = (run: BackendBenchRun): string => (run.memoryNote.startsWith('Chromium') ? 'tree PSS' : run.memoryNote.includes('VmHWM') ? 'RSS' : '');
+
+function row(cells: string[]): string {
+  return `| ${cells.join(' | ')} |`;
+}
+
+function stageTable(report: BenchReport, mode: 224 | 512): string[] {
+  const runs = report.backends.filter((r) => resultFor(r, mode));
+  if (runs.length === 0) return [];
+  const shape = resultFor(runs[0], mode)!.inputShape;
+  const lines = [
+    `### ${shape[0]}x${shape[1]} (H x W; ${mode === 224 ? '224 mode' : '512 mode, landscape'})`,
+    '',
+    row(['Backend', 'Threads', 'Session create', ...STAGE_COLUMNS.map(([, t]) => t), 'Pair vs node', 'Peak memory']),
+    row(Array(STAGE_COLUMNS.length + 5).fill('---')),
+  ];
+  for (const run of runs) {
+    const r = resultFor(run, mode)!;
+    lines.push(
+      row([
+        run.label,
+        run.threads === null ? 'default' : String(run.threads),
+        formatMs(run.sessionCreateMs),
+        ...STAGE_COLUMNS.map(([s]) => formatMs(r.stages[s].medianMs)),
+        run.id === BASELINE_ID ? '1.00x' : formatRatio(ratioToNode(report, run, mode, 'pair')),
+        `${mib(run.peakMemoryMb)} ${memoryKind(run)}`.trim(),
+      ]),
+    );
+  }
+  return [...lines, ''];
+}
+
+function ratioTable(report: BenchReport): string[] {
+  const stages: BenchStage[] = ['preprocess', 'encoder', 'decoderHead', 'posesAveraging', 'pair'];
+  const lines = [
+    row(['Backend', 'Input', 'Preprocess', 'Encoder', 'Decoder + head', 'SVD + motion avg.', 'Whole pair']),
+    row(Array(7).fill('---')),
+  ];
+  let any = false;
+  for (const mode of report.options.modes) {
+    for (const run of report.backends) {
+      const r = resultFor(run, mode);
+      if (!r || run.id === BASELINE_ID) continue;
+      any = true;
+      lines.push(row([run.label, r.inputShape.join('x'), ...stages.map((s) => formatRatio(ratioToNode(report, run, mode, s)))]));
+    }
+  }
+  return any ? [...lines, ''] : [];
+}
+
+function fp16Table(report: BenchReport): string[] {
+  if (report.fp16.length === 0) return [];
+  const lines = [
+    '### fp16 checkpoint, upcast to fp32 at load',
+    '',
+    `The fp16 file (${report.fp16Source ?? 'unknown source'}) loaded with fp32 compute: ORT folds the Cast at session creation, so run times equal the fp32 rows; what changes is the file size, the load time and the peak memory.`,
+    '',
+    row(['Backend', 'Session create (fp16 file)', 'Peak memory (fp16 file)', 'Session create (fp32 file)', 'Peak memory (fp32 file)']),
+    row(Array(5).fill('---')),
+  ];
+  for (const run of report.fp16) {
+    const fp32 = report.backends.find((b) => b.id === run.id.replace(/-f16$/, ''));
+    lines.push(
+      row([
+        run.label,
+        run.error ? `failed: ${run.error}` : formatMs(run.sessionCreateMs),
+        `${mib(run.peakMemoryMb)} ${memoryKind(run)}`.trim(),
+        fp32 ? formatMs(fp32.sessionCreateMs) : '–',
+        fp32 ? `${mib(fp32.peakMemoryMb)} ${memoryKind(fp32)}`.trim() : '–',
+      ]),
+    );
+  }
+  return [...lines, '', 'Peak memory of the fp32 rows includes the timed runs; the fp16 rows only create the sessions.', ''];
+}
+
+function videoTable(report: BenchReport): string[] {
+  if (report.video.length === 0) return [];
+  const lines = [
+    '### Video localization, onnxruntime-node CPU (scripts/bench-localize.ts)',
+    '',
+    'Query frames per second against two keyframes: with the keyframe token cache (each frame encoded once) and naive (two full pairs per frame, keyframes re-encoded).',
+    '',
+    row(['Input', 'Mode', 'Query frames x rounds', 'With token cache', 'Naive', 'Speed-up', 'Ceiling (op count / measured passes)']),
+    row(Array(7).fill('---')),
+  ];
+  for (const v of report.video) {
+    lines.push(
+      row([
+        v.resolution,
+        v.mode,
+        `${v.queriesPerRun} x ${v.rounds}`,
+        `${v.cachedFramesPerSecond.toFixed(3)} frames/s`,
+        `${v.naiveFramesPerSecond.toFixed(3)} frames/s`,
+        formatRatio(v.speedup),
+        `${formatRatio(v.ceilingOpCount)} / ${formatRatio(v.ceilingMeasured)}`,
+      ]),
+    );
+  }
+  return [...lines, ''];
+}
+
+export function machineLine(m: MachineInfo): string {
+  return [
+    `${m.cpu} (${m.logicalCores} logical cores)`,
+    `${m.ramGiB} GiB RAM`,
+    m.os,
+    `Node ${m.node}`,
+    m.chromium ?? 'no Chromium',
+    `onnxruntime-node ${m.onnxruntimeNode}`,
+    `onnxruntime-web ${m.onnxruntimeWeb}`,
+  ].join(', ');
+}
+
+/** The stage tables, ratios, fp16 and video rows (no title): what the README embeds. */
+export function renderTables(report: BenchReport): string {
+  const lines: string[] = [];
+  for (const mode of report.options.modes) lines.push(...stageTable(report, mode));
+  const ratios = ratioTable(report);
+  if (ratios.length) lines.push('### Ratio to onnxruntime-node (median / median, same run)', '', ...ratios);
+  lines.push(...fp16Table(report), ...videoTable(report));
+  return lines.join('\n');
+}
+
+export function renderMarkdown(report: BenchReport): string {
+  const m = report.machine;
+  const failed = report.backends.filter((b) => b.error).map((b) => `${b.label}: ${b.error}`);
+  return [
+    `# Reloc3r benchmark, ${report.date}`,
+    '',
+    `- Machine: ${machineLine(m)}. Load average at the start: ${m.loadAverage ?? 'unknown'}.`,
+    `- Command: \`${report.command}\` (${Math.round(report.wallSeconds / 60)} min).`,
+    `- Model: ${report.model.description}; \`${report.model.checkpoint}\` (${(report.model.bytes / 1e9).toFixed(2)} GB; ${report.model.layoutCheck}).`,
+    `- Images: ${report.images.join(', ')} (640x480 JPEG), decoded and preprocessed in every run.`,
+    `- Medians over ${report.options.runs} timed run(s) after ${report.options.warmup} warm-up run(s), every backend in the same invocation, one after the other.`,
+    '- Stages: preprocess = decode + resize/crop/normalise of one image; encoder = one image; decoder + head = both decoder streams and both pose heads; SVD + motion avg. = both heads\' 3x3 SVDs and one two-view motion averaging; whole pair = two preprocesses, two encodes, the decode and the poses.',
+    '- Memory: RSS = the process\'s peak resident set (VmHWM), one process per Node backend; tree PSS = peak summed PSS of all Chromium processes (browser, renderer, GPU, utility), which includes an idle page\'s share (see the JSON).',
+    '',
+    renderTables(report),
+    ...(failed.length || report.errors.length ? ['### Problems in this run', '', ...[...failed, ...report.errors].map((e) => `- ${e}`), ''] : []),
+  ].join('\n');
+}

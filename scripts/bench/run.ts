@@ -1,0 +1,327 @@
+/**
+ * `npm run bench` (= `reloc3r bench`): the full-size architecture, side by side in one invocation, on
+ * onnxruntime-node CPU, onnxruntime-web WASM in Node and Chromium WASM (threads, cross-origin isolated), at 224x224
+ * and 512x384; stage medians, ratios to onnxruntime-node, peak memory and session-create time; fp16-checkpoint
+ * load figures; video frames/s with and without the keyframe token cache (scripts/bench-localize.ts). Writes
+ * results/bench-<date>.md and .json. Backends run one after the other (never in parallel), each Node one in its
+ * own process.
+ */
+import { spawn } from 'node:child_process';
+import { existsSync, mkdirSync, readFileSync, statSync, writeFileSync } from 'node:fs';
+import { cpus } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { parseArgs } from 'node:util';
+import type { BackendBenchRun } from '../../src/model/bench-stages.ts';
+import { CliError } from '../cli-support.ts';
+import { runChromiumBench } from './chromium.ts';
+import { benchCacheDir, checkOfficialLayout, ensureFp16Checkpoint, ensureFp32Checkpoint } from './checkpoint.ts';
+import { machineInfo } from './machine.ts';
+import { BENCH_USAGE } from './usage.ts';
+import { renderMarkdown, renderTables, machineLine, type BenchReport, type VideoBenchRow } from './report.ts';
+
+const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const sharedDir = resolve(repoRoot, '../shared');
+const log = (s: string): void => void process.stderr.write(`${s}\n`);
+
+interface Options {
+  modes: (224 | 512)[];
+  backends: string[];
+  runs: number;
+  warmup: number;
+  threads: number;
+  chromiumThreads: number[];
+  fp16: boolean;
+  video: boolean;
+  videoQueries: number;
+  videoRounds: number;
+  quick: boolean;
+  checkpoint: string | undefined;
+  out: string;
+  write: boolean;
+  updateReadme: boolean;
+  json: boolean;
+  /** Re-render this saved JSON report instead of running. */
+  render: string | undefined;
+}
+
+const positiveInt = (name: string, v: string, min = 1): number => {
+  const n = Number(v);
+  if (!Number.isInteger(n) || n < min) throw new CliError(`--${name} must be an integer >= ${min}, got '${v}'`, 2);
+  return n;
+};
+
+export function parseBenchArgs(argv: string[], cores = cpus().length): Options {
+  let values;
+  try {
+    ({ values } = parseArgs({
+      args: argv,
+      options: {
+        res: { type: 'string' },
+        backends: { type: 'string', default: 'node,wasm,chromium' },
+        runs: { type: 'string' },
+        warmup: { type: 'string', default: '1' },
+        threads: { type: 'string' },
+        'chromium-threads': { type: 'string' },
+        'no-fp16': { type: 'boolean', default: false },
+        'no-video': { type: 'boolean', default: false },
+        'video-queries': { type: 'string' },
+        'video-rounds': { type: 'string' },
+        quick: { type: 'boolean', default: false },
+        checkpoint: { type: 'string' },
+        out: { type: 'string', default: join(repoRoot, 'results') },
+        'no-write': { type: 'boolean', default: false },
+        'update-readme': { type: 'boolean', default: false },
+        json: { type: 'boolean', default: false },
+        render: { type: 'string' },
+      },
+    }));
+  } catch (e) {
+    throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r bench --help)`, 2);
+  }
+  const quick = values.quick;
+  const modes = (values.res ?? (quick ? '224' : '224,512')).split(',').map((r) => {
+    if (r !== '224' && r !== '512') throw new CliError(`--res takes 224 and/or 512, got '${r}'`, 2);
+    return Number(r) as 224 | 512;
+  });
+  const backends = values.backends.split(',').map((b) => b.trim());
+  for (const b of backends) if (!['node', 'wasm', 'chromium'].includes(b)) throw new CliError(`unknown backend '${b}' (node, wasm, chromium)`, 2);
+  const appThreads = Math.max(1, Math.min(4, Math.ceil(cores / 2)));
+  const chromiumThreads = values['chromium-threads']
+    ? values['chromium-threads'].split(',').map((t) => positiveInt('chromium-threads', t))
+    : [...new Set([cores, appThreads])];
+  return {
+    modes: [...new Set(modes)],
+    backends,
+    runs: positiveInt('runs', values.runs ?? (quick ? '1' : '3')),
+    warmup: positiveInt('warmup', values.warmup, 0),
+    threads: values.threads ? positiveInt('threads', values.threads) : cores,
+    chromiumThreads,
+    fp16: !values['no-fp16'] && !quick,
+    video: !values['no-video'],
+    videoQueries: positiveInt('video-queries', values['video-queries'] ?? (quick ? '2' : '3')),
+    videoRounds: positiveInt('video-rounds', values['video-rounds'] ?? (quick ? '1' : '2')),
+    quick,
+    checkpoint: values.checkpoint,
+    out: resolve(values.out),
+    write: !values['no-write'],
+    updateReadme: values['update-readme'],
+    json: values.json,
+    render: values.render,
+  };
+}
+
+/** Runs a tsx script in a child process; its stderr is forwarded line by line, its stdout parsed as one JSON object. */
+function runJsonChild<T>(script: string, args: string[], label: string): Promise<T> {
+  return new Promise((resolvePromise, reject) => {
+    const child = spawn(process.execPath, ['--import', 'tsx', join(repoRoot, script), ...args], { cwd: repoRoot, stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    let err = '';
+    child.stdout.on('data', (d: Buffer) => (out += d.toString()));
+    child.stderr.on('data', (d: Buffer) => {
+      err += d.toString();
+      const lines = err.split('\n');
+      err = lines.pop() ?? '';
+      for (const l of lines) if (l.trim()) log(`  ${label}: ${l}`);
+    });
+    child.on('error', reject);
+    child.on('close', (code) => {
+      if (err.trim()) log(`  ${label}: ${err}`);
+      const last = out.trim().split('\n').pop() ?? '';
+      if (code !== 0) return reject(new Error(`${label} exited with ${code}`));
+      try {
+        resolvePromise(JSON.parse(last) as T);
+      } catch {
+        reject(new Error(`${label} printed no JSON result`));
+      }
+    });
+  });
+}
+
+const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
+
+async function nodeBackend(which: 'node' | 'web', checkpoint: string, o: Options, extra: { createOnly?: boolean; id?: string; label?: string } = {}): Promise<BackendBenchRun> {
+  const args = [
+    '--runtime', which, '--checkpoint', checkpoint, '--res', o.modes.join(','), '--runs', String(o.runs), '--warmup', String(o.warmup),
+    '--threads', String(o.threads), '--images', IMAGES.map((f) => join(repoRoot, 'public/examples', f)).join(','),
+    ...(extra.createOnly ? ['--create-only'] : []), ...(extra.id ? ['--id', extra.id] : []), ...(extra.label ? ['--label', extra.label] : []),
+  ];
+  return runJsonChild<BackendBenchRun>('scripts/bench/node-backend.ts', args, extra.id ?? (which === 'node' ? 'node-cpu' : 'node-wasm'));
+}
+
+interface LocalizeJson {
+  resolution: string;
+  mode: string;
+  queriesPerRun: number;
+  rounds: number;
+  cached: { framesPerSecond: number };
+  naive: { framesPerSecond: number };
+  speedup: number;
+  ceiling: { opCount: number; fromMeasuredPasses: number };
+  maxPoseDiffCachedVsNaive: number;
+}
+
+async function videoRow(checkpoint: string, mode: 224 | 512, o: Options): Promise<VideoBenchRow> {
+  const r = await runJsonChild<LocalizeJson>(
+    'scripts/bench-localize.ts',
+    ['--json', '--checkpoint', checkpoint, '--res', String(mode), '--queries', String(o.videoQueries), '--rounds', String(o.videoRounds), '--threads', String(o.threads)],
+    `video-${mode}`,
+  );
+  return {
+    resolution: r.resolution,
+    mode: r.mode,
+    queriesPerRun: r.queriesPerRun,
+    rounds: r.rounds,
+    cachedFramesPerSecond: r.cached.framesPerSecond,
+    naiveFramesPerSecond: r.naive.framesPerSecond,
+    speedup: r.speedup,
+    ceilingOpCount: r.ceiling.opCount,
+    ceilingMeasured: r.ceiling.fromMeasuredPasses,
+    maxPoseDiff: r.maxPoseDiffCachedVsNaive,
+  };
+}
+
+const README_START = '<!-- bench:start -->';
+const README_END = '<!-- bench:end -->';
+
+/** Replaces the README's marked benchmark section (or appends one) with this run's tables and machine. */
+export function readmeSection(report: BenchReport, resultsFile: string): string {
+  return [
+    README_START,
+    `Latest run (${report.date}, \`${report.command}\`, full file: [${resultsFile}](${resultsFile})) on ${machineLine(report.machine)}; ` +
+      `full-size architecture with random weights, medians of ${report.options.runs} runs. Timings on this shared 2-core VM are noisy; the ratios were measured side by side in one run.`,
+    '',
+    renderTables(report).replace(/^### /gm, '#### '),
+    README_END,
+  ].join('\n');
+}
+
+export async function runBench(argv: string[]): Promise<number> {
+  if (argv.includes('--help') || argv.includes('-h')) {
+    process.stdout.write(`${BENCH_USAGE}\n`);
+    return 0;
+  }
+  const o = parseBenchArgs(argv);
+  if (o.render) {
+    const report = JSON.parse(readFileSync(o.render, 'utf8')) as BenchReport;
+    if (report.kind !== 'reloc3r-bench') throw new CliError(`${o.render} is not a reloc3r bench report`);
+    return writeReport(report, o, resolve(o.render).replace(/\.json$/, ''));
+  }
+  const t0 = performance.now();
+  const machine = machineInfo(repoRoot);
+  log(`machine: ${machineLine(machine)}; load average ${machine.loadAverage}`);
+  const checkpoint = o.checkpoint ? resolve(o.checkpoint) : ensureFp32Checkpoint(repoRoot, log);
+  const layout = checkOfficialLayout(checkpoint, join(sharedDir, 'golden', 'keys-reloc3r-full.txt'));
+  const layoutCheck = `${layout.tensors} tensors, ${layout.dtypes.join('/')}, keys and shapes = the official architecture${layout.comparedWith ? ' and keys-reloc3r-full.txt' : ''}`;
+  log(`checkpoint: ${checkpoint} (${layoutCheck})`);
+  const errors: string[] = [];
+  const backends: BackendBenchRun[] = [];
+  const attempt = async <T>(what: string, fn: () => Promise<T>): Promise<T | null> => {
+    try {
+      return await fn();
+    } catch (e) {
+      const msg = `${what}: ${e instanceof Error ? e.message : String(e)}`;
+      log(msg);
+      errors.push(msg);
+      return null;
+    }
+  };
+  const description = 'full-size Reloc3r architecture (ViT-L/16 encoder, 24 blocks; ViT-B decoder, 12 blocks; pose head), ' +
+    (o.checkpoint ? 'the given checkpoint' : 'random fp32 weights with the official key layout');
+  if (o.backends.includes('node')) {
+    log('== onnxruntime-node CPU');
+    const r = await attempt('onnxruntime-node CPU', () => nodeBackend('node', checkpoint, o));
+    if (r) backends.push(r);
+  }
+  if (o.backends.includes('wasm')) {
+    log('== onnxruntime-web WASM in Node');
+    const r = await attempt('onnxruntime-web WASM (Node)', () => nodeBackend('web', checkpoint, o));
+    if (r) backends.push(r);
+  }
+  const chromiumOpts = { repoRoot, checkpoint, modelLabel: description, runs: o.runs, warmup: o.warmup, log };
+  if (o.backends.includes('chromium')) {
+    log('== Chromium WASM');
+    const r = await attempt('Chromium WASM', () => runChromiumBench({ ...chromiumOpts, modes: o.modes, threads: o.chromiumThreads }));
+    if (r) {
+      machine.chromium = `Chromium ${r.chromium}`;
+      backends.push(...r.runs);
+    }
+  }
+  const fp16: BackendBenchRun[] = [];
+  let fp16Source: string | null = null;
+  if (o.fp16) {
+    log('== fp16 checkpoint, upcast at load');
+    const made = await attempt('fp16 checkpoint', async () => ensureFp16Checkpoint(repoRoot, checkpoint, log, benchCacheDir()));
+    if (made) {
+      fp16Source = made.how;
+      const opts = { ...o, runs: 1, warmup: 0 };
+      if (o.backends.includes('node')) {
+        const r = await attempt('fp16 onnxruntime-node', () => nodeBackend('node', made.file, opts, { createOnly: true, id: 'node-cpu-f16', label: 'onnxruntime-node CPU' }));
+        if (r) fp16.push(r);
+      }
+      if (o.backends.includes('wasm')) {
+        const r = await attempt('fp16 onnxruntime-web', () => nodeBackend('web', made.file, opts, { createOnly: true, id: 'node-wasm-f16', label: 'onnxruntime-web WASM (Node)' }));
+        if (r) fp16.push(r);
+      }
+      if (o.backends.includes('chromium')) {
+        const threads = o.chromiumThreads[0];
+        const r = await attempt('fp16 Chromium', () => runChromiumBench({ ...chromiumOpts, checkpoint: made.file, modes: [], threads: [threads] }));
+        if (r) fp16.push(...r.runs.map((x) => ({ ...x, id: `${x.id}-f16` })));
+      }
+    }
+  }
+  const video: VideoBenchRow[] = [];
+  if (o.video) {
+    if (!existsSync(join(repoRoot, 'scripts/bench-localize.ts'))) {
+      errors.push('video rows skipped: scripts/bench-localize.ts is missing');
+    } else {
+      for (const mode of o.modes) {
+        log(`== video localization ${mode}, onnxruntime-node CPU`);
+        const r = await attempt(`video ${mode}`, () => videoRow(checkpoint, mode, o));
+        if (r) video.push(r);
+      }
+    }
+  }
+  const date = new Date().toISOString().slice(0, 10);
+  const report: BenchReport = {
+    kind: 'reloc3r-bench',
+    version: 1,
+    date,
+    createdAt: new Date().toISOString(),
+    command: `npm run bench${argv.length ? ` -- ${argv.join(' ')}` : ''}`,
+    machine,
+    model: { description, checkpoint, bytes: statSync(checkpoint).size, layoutCheck },
+    images: IMAGES.map((f) => `public/examples/${f}`),
+    options: { modes: o.modes, runs: o.runs, warmup: o.warmup, threads: o.threads, chromiumThreads: o.chromiumThreads, backends: o.backends },
+    backends,
+    fp16,
+    fp16Source,
+    video,
+    errors,
+    wallSeconds: (performance.now() - t0) / 1000,
+  };
+  return writeReport(report, o, join(o.out, `bench-${date}${o.quick ? '-quick' : ''}`));
+}
+
+function writeReport(report: BenchReport, o: Options, base: string): number {
+  const markdown = renderMarkdown(report);
+  if (o.write) {
+    mkdirSync(dirname(base), { recursive: true });
+    if (!o.render) writeFileSync(`${base}.json`, `${JSON.stringify(report, null, 1)}\n`);
+    writeFileSync(`${base}.md`, `${markdown}\n`);
+    log(`wrote ${base}.md${o.render ? '' : ` and ${base}.json`}`);
+    if (o.updateReadme) {
+      const readme = join(repoRoot, 'README.md');
+      const text = readFileSync(readme, 'utf8');
+      const rel = `${base.slice(repoRoot.length + 1)}.md`;
+      const section = readmeSection(report, rel);
+      const a = text.indexOf(README_START);
+      const b = text.indexOf(README_END);
+      const next = a >= 0 && b > a ? text.slice(0, a) + section + text.slice(b + README_END.length) : `${text.trimEnd()}\n\n## Benchmark\n\n${section}\n`;
+      writeFileSync(readme, next);
+      log('updated the README benchmark section');
+    }
+  }
+  process.stdout.write(o.json ? `${JSON.stringify(report)}\n` : `${markdown}\n`);
+  return report.backends.length > 0 && report.backends.every((b) => !b.error) && report.errors.length === 0 ? 0 : 1;
+}

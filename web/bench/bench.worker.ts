@@ -1,0 +1,93 @@
+/// <reference lib="webworker" />
+/**
+ * Benchmark worker: runs one BenchJob (one backend configuration over the requested resolutions) with the app's
+ * own code path (browser decoder, preprocessImage, Reloc3rModel on onnxruntime-web, the pose maths), and reports
+ * a BackendBenchRun. Started fresh for each configuration and terminated afterwards by the page.
+ */
+import { benchPair, type BackendBenchRun, type PairBenchResult } from '../../src/model/bench-stages.ts';
+import { decodeImageBlob } from '../../src/model/image-decode-browser.ts';
+import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
+import type { SafetensorsHeader } from '../../src/model/safetensors.ts';
+import { readWeightIndex, weightIndexAsSafetensorsHeader } from '../../src/model/weights/tensor-index.ts';
+import type { BenchJob, BenchWeights, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
+
+const scope = self as unknown as DedicatedWorkerGlobalScope;
+const post = (e: BenchWorkerEvent): void => scope.postMessage(e);
+const messageOf = (e: unknown): string => (e instanceof Error ? e.message : String(e));
+
+async function rangeOf(weights: BenchWeights, offset: number, length: number): Promise<Uint8Array> {
+  if (weights.kind === 'blob') return new Uint8Array(await weights.blob.slice(offset, offset + length).arrayBuffer());
+  const res = await fetch(weights.url, { headers: { Range: `bytes=${offset}-${offset + length - 1}` } });
+  if (!res.ok) throw new Error(`weights: HTTP ${res.status} for ${weights.url}`);
+  const bytes = new Uint8Array(await res.arrayBuffer());
+  // A server that ignores Range sends the whole file: take the slice.
+  return res.status === 206 ? bytes : bytes.subarray(offset, offset + length);
+}
+
+async function headerOf(weights: BenchWeights, size: number): Promise<SafetensorsHeader> {
+  return weightIndexAsSafetensorsHeader(await readWeightIndex((o, l) => rangeOf(weights, o, l), size));
+}
+
+async function runJob(job: BenchJob): Promise<void> {
+  const { config, model: m } = job;
+  const partial: BackendBenchRun = {
+    id: config.id,
+    label: config.label,
+    runtime: 'onnxruntime-web',
+    backend: config.backend,
+    computeType: config.computeType,
+    weightDtypes: [],
+    threads: config.threads,
+    sessionCreateMs: NaN,
+    peakMemoryMb: null,
+    memoryNote: 'not measured in the worker',
+    results: [],
+  };
+  let model: Reloc3rModel | null = null;
+  const url = m.weights.kind === 'url' ? m.weights.url : URL.createObjectURL(m.weights.blob);
+  try {
+    post({ type: 'status', message: `${config.label}: reading the tensor index` });
+    const header = await headerOf(m.weights, m.weightsBytes);
+    // ORT is imported here, lazily, so its pthread workers never run this file's top level.
+    const { createOrtWebRuntime } = await import('../../src/model/runtime/ort-web.ts');
+    const runtime = createOrtWebRuntime({ numThreads: config.threads });
+    post({ type: 'status', message: `${config.label}: creating the sessions` });
+    const t0 = performance.now();
+    model = await Reloc3rModel.create({
+      runtime,
+      config: m.config,
+      header,
+      weights: url,
+      layout: 'whole-file',
+      backend: config.backend,
+      computeType: config.computeType,
+    });
+    partial.sessionCreateMs = performance.now() - t0;
+    partial.weightDtypes = model.info.weightDtypes;
+    post({ type: 'created', sessionCreateMs: partial.sessionCreateMs });
+    if (m.weights.kind === 'blob') URL.revokeObjectURL(url);
+    for (const mode of job.modes) {
+      const result: PairBenchResult = await benchPair({
+        model,
+        mode,
+        runs: job.runs,
+        warmup: job.warmup,
+        decode: (i) => decodeImageBlob(job.images[i]),
+        onProgress: (progress) => post({ type: 'progress', mode, progress }),
+      });
+      partial.results.push(result);
+    }
+    // The sessions stay alive: the page measures memory now, then terminates this worker.
+    post({ type: 'done', run: partial });
+  } catch (e) {
+    post({ type: 'error', message: `${config.label}: ${messageOf(e)}`, run: partial });
+    await model?.dispose();
+  } finally {
+    if (m.weights.kind === 'blob') URL.revokeObjectURL(url);
+  }
+}
+
+scope.onmessage = (ev: MessageEvent<BenchWorkerRequest>) => {
+  if (ev.data.type === 'run') void runJob(ev.data.job);
+};
+scope.addEventListener('unhandledrejection', (ev) => post({ type: 'error', message: messageOf(ev.reason), run: null }));

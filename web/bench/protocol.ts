@@ -1,0 +1,49 @@
+/**
+ * Messages between the benchmark page and its worker. One worker runs one backend configuration and is then
+ * terminated, so every configuration starts from a fresh ORT instance (its own WASM thread count, no memory left
+ * over from the one before).
+ */
+import type { BackendBenchRun, PairBenchProgress } from '../../src/model/bench-stages.ts';
+import type { Reloc3rConfig } from '../../src/model/config.ts';
+
+/** The weights as the worker gets them: a Blob (generated, cached or opened here) or a URL ORT fetches itself. */
+export type BenchWeights = { kind: 'blob'; blob: Blob } | { kind: 'url'; url: string };
+
+export interface BenchModel {
+  /** What the table says about the model, e.g. 'random weights, small (golden) architecture'. */
+  label: string;
+  /** 'random-small' | 'random-full' | 'cached:Reloc3r-512' | 'url' */
+  source: string;
+  config: Reloc3rConfig;
+  weights: BenchWeights;
+  weightsBytes: number;
+}
+
+export interface BenchConfig {
+  /** Stable id, e.g. 'wasm', 'webgpu-fp32', 'webgpu-fp16'. */
+  id: string;
+  label: string;
+  backend: 'wasm' | 'webgpu';
+  computeType: 'float32' | 'float16';
+  /** ort.env.wasm.numThreads for this worker. */
+  threads: number;
+}
+
+export interface BenchJob {
+  model: BenchModel;
+  config: BenchConfig;
+  modes: (224 | 512)[];
+  runs: number;
+  warmup: number;
+  /** The encoded image pair (decoded in the worker, as the app does). */
+  images: [Blob, Blob];
+}
+
+export type BenchWorkerRequest = { type: 'run'; job: BenchJob };
+
+export type BenchWorkerEvent =
+  | { type: 'status'; message: string }
+  | { type: 'created'; sessionCreateMs: number }
+  | { type: 'progress'; mode: 224 | 512; progress: PairBenchProgress }
+  | { type: 'done'; run: BackendBenchRun }
+  | { type: 'error'; message: string; run: BackendBenchRun | null };

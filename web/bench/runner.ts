@@ -1,0 +1,170 @@
+/**
+ * Runs a benchmark plan in the page: the model is prepared once (random weights generated, cache read, or a URL),
+ * then each backend configuration runs in a fresh worker, which is terminated after its memory is read. Produces
+ * the report the page shows and exports (BenchPageReport), and reports progress as it goes.
+ */
+import type { BackendBenchRun, PairBenchProgress } from '../../src/model/bench-stages.ts';
+import type { Reloc3rConfig } from '../../src/model/config.ts';
+import type { AdapterInfo } from './adapter-info.ts';
+import { prepareModel, type ModelChoice } from './models.ts';
+import type { BenchConfig, BenchModel, BenchWorkerEvent } from './protocol.ts';
+
+export const REPORT_KIND = 'reloc3r-bench-page';
+
+export interface BenchPlan {
+  model: ModelChoice;
+  configs: BenchConfig[];
+  modes: (224 | 512)[];
+  runs: number;
+  warmup: number;
+  /** The encoded pair; default: the app's example TUM pair. */
+  images?: [Blob, Blob];
+  imageLabel?: string;
+}
+
+export interface BenchEnvironment {
+  userAgent: string;
+  crossOriginIsolated: boolean;
+  hardwareConcurrency: number;
+  deviceMemoryGiB: number | null;
+  adapter: AdapterInfo;
+}
+
+export interface BenchPageReport {
+  kind: typeof REPORT_KIND;
+  version: 1;
+  createdAt: string;
+  environment: BenchEnvironment;
+  model: { label: string; source: string; config: Reloc3rConfig; weightsBytes: number; prepareMs: number };
+  images: string;
+  plan: { modes: (224 | 512)[]; runs: number; warmup: number; configs: BenchConfig[] };
+  runs: BackendBenchRun[];
+  /** Set when the whole plan stopped early (cancelled or the model could not be prepared). */
+  error: string | null;
+}
+
+export type RunnerEvent =
+  | { type: 'status'; message: string }
+  | { type: 'progress'; config: BenchConfig; mode: 224 | 512; progress: PairBenchProgress }
+  | { type: 'run'; run: BackendBenchRun; report: BenchPageReport };
+
+export const EXAMPLE_PAIR = [
+  'examples/tum-fr3-long-office-1341847980.722988.jpg',
+  'examples/tum-fr3-long-office-1341847982.730674.jpg',
+] as const;
+
+export async function examplePair(): Promise<[Blob, Blob]> {
+  const [a, b] = await Promise.all(
+    EXAMPLE_PAIR.map(async (p) => {
+      const res = await fetch(p);
+      if (!res.ok) throw new Error(`example image ${p}: HTTP ${res.status}`);
+      return res.blob();
+    }),
+  );
+  return [a, b];
+}
+
+interface PerformanceWithMemory {
+  measureUserAgentSpecificMemory?: () => Promise<{ bytes: number }>;
+}
+
+/** JS + WASM memory of this page and its workers (Chromium, cross-origin isolated only); null when unavailable or slow. */
+export async function measurePageMemoryMb(timeoutMs = 20_000): Promise<number | null> {
+  const perf = performance as unknown as PerformanceWithMemory;
+  if (!crossOriginIsolated || typeof perf.measureUserAgentSpecificMemory !== 'function') return null;
+  const timeout = new Promise<null>((r) => setTimeout(() => r(null), timeoutMs));
+  try {
+    const m = await Promise.race([perf.measureUserAgentSpecificMemory(), timeout]);
+    return m ? Math.round(m.bytes / 2 ** 20) : null;
+  } catch {
+    return null;
+  }
+}
+
+export class BenchCancelled extends Error {
+  constructor() {
+    super('cancelled');
+    this.name = 'BenchCancelled';
+  }
+}
+
+export interface RunnerOptions {
+  environment: BenchEnvironment;
+  onEvent?: (e: RunnerEvent) => void;
+  /** Aborting terminates the running worker at once. */
+  signal?: AbortSignal;
+  /** Worker factory (default: the bench worker). */
+  createWorker?: () => Worker;
+}
+
+const defaultWorker = (): Worker => new Worker(new URL('./bench.worker.ts', import.meta.url), { type: 'module', name: 'reloc3r-bench' });
+
+function runInWorker(
+  model: BenchModel,
+  config: BenchConfig,
+  plan: BenchPlan,
+  images: [Blob, Blob],
+  options: RunnerOptions,
+): Promise<BackendBenchRun> {
+  return new Promise((resolve, reject) => {
+    const worker = (options.createWorker ?? defaultWorker)();
+    const finish = (fn: () => void): void => {
+      options.signal?.removeEventListener('abort', onAbort);
+      worker.terminate();
+      fn();
+    };
+    const onAbort = (): void => finish(() => reject(new BenchCancelled()));
+    options.signal?.addEventListener('abort', onAbort, { once: true });
+    worker.onerror = (ev) => {
+      ev.preventDefault();
+      finish(() => reject(new Error(`${config.label}: the benchmark worker failed: ${ev.message || 'could not load its script'}`)));
+    };
+    worker.onmessage = (ev: MessageEvent<BenchWorkerEvent>) => {
+      const e = ev.data;
+      if (e.type === 'status') options.onEvent?.({ type: 'status', message: e.message });
+      else if (e.type === 'created') options.onEvent?.({ type: 'status', message: `${config.label}: sessions created in ${(e.sessionCreateMs / 1000).toFixed(1)} s` });
+      else if (e.type === 'progress') options.onEvent?.({ type: 'progress', config, mode: e.mode, progress: e.progress });
+      else if (e.type === 'done') {
+        options.onEvent?.({ type: 'status', message: `${config.label}: measuring memory` });
+        void measurePageMemoryMb().then((mb) => {
+          const run: BackendBenchRun = {
+            ...e.run,
+            peakMemoryMb: mb,
+            memoryNote: mb === null ? 'not available in this browser' : 'page + workers JS/WASM memory after the runs (measureUserAgentSpecificMemory; GPU buffers not included)',
+          };
+          finish(() => resolve(run));
+        });
+      } else if (e.type === 'error') {
+        finish(() => (e.run ? resolve({ ...e.run, error: e.message }) : reject(new Error(e.message))));
+      }
+    };
+    worker.postMessage({ type: 'run', job: { model, config, modes: plan.modes, runs: plan.runs, warmup: plan.warmup, images } });
+  });
+}
+
+/** Runs every configuration of the plan in turn; a configuration that fails is recorded with its error and the rest still run. */
+export async function runPlan(plan: BenchPlan, options: RunnerOptions): Promise<BenchPageReport> {
+  const emit = (e: RunnerEvent): void => options.onEvent?.(e);
+  const images = plan.images ?? (await examplePair());
+  const t0 = performance.now();
+  const model = await prepareModel(plan.model, (message) => emit({ type: 'status', message }));
+  const report: BenchPageReport = {
+    kind: REPORT_KIND,
+    version: 1,
+    createdAt: new Date().toISOString(),
+    environment: options.environment,
+    model: { label: model.label, source: model.source, config: model.config, weightsBytes: model.weightsBytes, prepareMs: performance.now() - t0 },
+    images: plan.imageLabel ?? `example TUM pair (${EXAMPLE_PAIR.join(', ')})`,
+    plan: { modes: plan.modes, runs: plan.runs, warmup: plan.warmup, configs: plan.configs },
+    runs: [],
+    error: null,
+  };
+  for (const config of plan.configs) {
+    if (options.signal?.aborted) throw new BenchCancelled();
+    emit({ type: 'status', message: `${config.label}: starting` });
+    const run = await runInWorker(model, config, plan, images, options);
+    report.runs.push(run);
+    emit({ type: 'run', run, report });
+  }
+  return report;
+}
