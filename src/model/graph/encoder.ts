@@ -7,6 +7,8 @@
 import type { Checkpoint } from '../checkpoint.ts';
 import { type Reloc3rConfig, reloc3rDims } from '../config.ts';
 import { type AttentionKind, type ComputeType, NetBuilder, type RopeValues } from './layers.ts';
+import { ElemType } from './onnx-builder.ts';
+import { gridPositionsInGraph, ropeTablesInGraph } from './rope-graph.ts';
 import type { WeightLayout } from './weights.ts';
 
 export const ENCODER_IO = {
@@ -16,6 +18,9 @@ export const ENCODER_IO = {
   tokens: 'tokens',
   /** Optional debug output: enc_norm output [N, enc_dim]. */
   encOut: 'enc_out',
+  /** With ropeInGraph: this image's decoder RoPE tables [N, dec_head_dim], to feed the decoder as-is. */
+  ropeCosDec: 'rope_cos_dec',
+  ropeSinDec: 'rope_sin_dec',
 } as const;
 
 export interface GraphBuildOptions {
@@ -25,6 +30,12 @@ export interface GraphBuildOptions {
   layout: (keys: readonly string[]) => WeightLayout;
   /** Also output intermediate tensors (for parity debugging). */
   debugOutputs?: boolean;
+  /**
+   * Encoder only (exported graphs): compute the RoPE tables in-graph from the image size instead of taking
+   * `rope_cos`/`rope_sin` inputs, and also output the decoder's tables for this image (`rope_cos_dec`,
+   * `rope_sin_dec`), so a native user feeds only images and passes encoder outputs on to the decoder.
+   */
+  ropeInGraph?: boolean;
 }
 
 export interface BuiltGraph {
@@ -36,16 +47,25 @@ export interface BuiltGraph {
 }
 
 export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint, opts: GraphBuildOptions): BuiltGraph {
-  const { encHeadDim } = reloc3rDims(config);
+  const { encHeadDim, decHeadDim } = reloc3rDims(config);
   const net = new NetBuilder('reloc3r_encoder', checkpoint, opts.layout, opts.computeType, opts.attention);
   const g = net.g;
   const e = config.encEmbedDim;
   const p = config.patchSize;
   const image = net.input(ENCODER_IO.image, [1, 3, 'height', 'width']);
-  const rope: RopeValues = {
-    cos: net.input(ENCODER_IO.ropeCos, ['num_tokens', encHeadDim]),
-    sin: net.input(ENCODER_IO.ropeSin, ['num_tokens', encHeadDim]),
-  };
+  let rope: RopeValues;
+  let decRope: { cos: string; sin: string } | undefined;
+  if (opts.ropeInGraph) {
+    const pos = gridPositionsInGraph(g, ENCODER_IO.image, p);
+    const enc = ropeTablesInGraph(g, pos, encHeadDim, config.ropeBase, 'rope_enc');
+    rope = { cos: net.fromFloat32(enc.cos), sin: net.fromFloat32(enc.sin) };
+    decRope = ropeTablesInGraph(g, pos, decHeadDim, config.ropeBase, 'rope_dec');
+  } else {
+    rope = {
+      cos: net.input(ENCODER_IO.ropeCos, ['num_tokens', encHeadDim]),
+      sin: net.input(ENCODER_IO.ropeSin, ['num_tokens', encHeadDim]),
+    };
+  }
   let x = net.scope('patch_embed', () => {
     const conv = g.node('Conv', [image, net.w('patch_embed.proj.weight'), net.w('patch_embed.proj.bias')], {
       kernel_shape: [p, p],
@@ -67,6 +87,10 @@ export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint,
   const embedded = net.linear(normed, 'decoder_embed'); // [N, dec_dim]
   const tokens = g.node('Reshape', [embedded, g.int64s([1, -1, config.decEmbedDim])]);
   net.output(tokens, ENCODER_IO.tokens, [1, 'num_tokens', config.decEmbedDim]);
+  if (decRope) {
+    g.output(decRope.cos, ENCODER_IO.ropeCosDec, ElemType.FLOAT, ['num_tokens', decHeadDim]);
+    g.output(decRope.sin, ENCODER_IO.ropeSinDec, ElemType.FLOAT, ['num_tokens', decHeadDim]);
+  }
   if (opts.debugOutputs) net.output(normed, ENCODER_IO.encOut, ['num_tokens', e]);
   const nodeCount = g.nodeCount;
   return { ...net.finish(), nodeCount };

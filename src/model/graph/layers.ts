@@ -100,6 +100,11 @@ export class NetBuilder {
     return this.elem === ElemType.FLOAT ? v : this.g.scope(name, () => this.g.node('Cast', [v], { to: this.elem }));
   }
 
+  /** A float32 value (computed in-graph) in the current element type. */
+  fromFloat32(v: string): string {
+    return this.elem === ElemType.FLOAT ? v : this.g.node('Cast', [v], { to: this.elem });
+  }
+
   /** Declares a float32 graph output. */
   output(value: string, name: string, shape: readonly Dim[]): void {
     const v = this.elem === ElemType.FLOAT ? value : this.g.scope(name, () => this.g.node('Cast', [value], { to: ElemType.FLOAT }));
