@@ -3,7 +3,7 @@
  * side by side as results/bench-<date>.json and .md. Ratios are each backend's median over onnxruntime-node's
  * median for the same stage and input, measured in the same run.
  */
-import { formatMs, formatRatio, type BackendBenchRun, type BenchStage, type PairBenchResult } from '../../src/model/bench-stages.ts';
+import { formatMs, formatRatio, sizeLabel, type BackendBenchRun, type BenchStage, type PairBenchResult } from '../../src/model/bench-stages.ts';
 import type { MachineInfo } from './machine.ts';
 
 export interface VideoBenchRow {
@@ -78,7 +78,7 @@ function stageTable(report: BenchReport, mode: 224 | 512): string[] {
   if (runs.length === 0) return [];
   const shape = resultFor(runs[0], mode)!.inputShape;
   const lines = [
-    `### ${shape[0]}x${shape[1]} (H x W; ${mode === 224 ? '224 mode' : '512 mode, landscape'})`,
+    `### ${sizeLabel(shape)} (W x H; ${mode === 224 ? '224 mode' : '512 mode, landscape'})`,
     '',
     row(['Backend', 'Threads', 'Session create', ...STAGE_COLUMNS.map(([, t]) => t), 'Pair vs node', 'Peak memory']),
     row(Array(STAGE_COLUMNS.length + 5).fill('---')),
@@ -111,7 +111,7 @@ function ratioTable(report: BenchReport): string[] {
       const r = resultFor(run, mode);
       if (!r || run.id === BASELINE_ID) continue;
       any = true;
-      lines.push(row([run.label, r.inputShape.join('x'), ...stages.map((s) => formatRatio(ratioToNode(report, run, mode, s)))]));
+      lines.push(row([run.label, sizeLabel(r.inputShape), ...stages.map((s) => formatRatio(ratioToNode(report, run, mode, s)))]));
     }
   }
   return any ? [...lines, ''] : [];

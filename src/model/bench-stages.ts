@@ -117,6 +117,11 @@ export function formatMs(ms: number): string {
   return `${(ms / 1000).toFixed(1)} s`;
 }
 
+/** An input shape [H, W] as 'WxH' (e.g. '512x384'), the way image sizes are usually written. */
+export function sizeLabel(shape: readonly [number, number]): string {
+  return `${shape[1]}x${shape[0]}`;
+}
+
 /** A ratio as '2.31x' ('–' when not finite). */
 export function formatRatio(r: number): string {
   return Number.isFinite(r) ? `${r.toFixed(2)}x` : '–';

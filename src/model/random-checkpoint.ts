@@ -5,7 +5,7 @@
  * benchmark page makes a Blob of the chunks, Node writes them to a file.
  *
  * Values: weights uniform in +-1/sqrt(fan_in) (fan_in = product of the trailing dims), LayerNorm weights
- * 1 +- 0.1, other 1-D tensors +-0.05, from a seeded LCG, so a given config + seed always gives the same file.
+ * 1 +- 0.05, other 1-D tensors +-0.05, from a seeded LCG, so a given config + seed always gives the same file.
  * Tensors are written in module order; the header is padded with spaces to a multiple of 8 bytes (as the
  * safetensors library does).
  */

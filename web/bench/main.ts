@@ -5,6 +5,7 @@
  */
 import './bench.css';
 import { h, setChildren, setText } from '../ui/dom.ts';
+import { sizeLabel } from '../../src/model/bench-stages.ts';
 import { adapterInfo, adapterSummary, type AdapterInfo, type GpuForInfo } from './adapter-info.ts';
 import { cachedModels, randomModelBytes, type ModelChoice } from './models.ts';
 import type { BenchConfig } from './protocol.ts';
@@ -146,7 +147,7 @@ async function start(root: HTMLElement): Promise<void> {
       setState('running', `${e.config.label}, ${e.mode}: run ${p.run}/${p.of}${p.warmup ? ' (warm-up)' : ''}: ${p.stage}`);
       if (p.stage === 'done' && p.timings) {
         const t = p.timings;
-        live.set(e.config.id, h('tr', { class: 'live' }, h('td', {}, e.config.label), h('td', {}, t.inputShape.join('x')),
+        live.set(e.config.id, h('tr', { class: 'live' }, h('td', {}, e.config.label), h('td', {}, sizeLabel(t.inputShape)),
           h('td', { colSpan: 8 }, `last run: pair ${Math.round(t.pairMs)} ms (encoder ${Math.round(t.encoderMs[0])} + ${Math.round(t.encoderMs[1])} ms, decoder ${Math.round(t.decoderHeadMs)} ms)`)));
         render();
       }

@@ -3,10 +3,10 @@
  * configuration and resolution, medians of each stage, and the pair time as a ratio to the first configuration
  * that ran at the same resolution.
  */
-import { formatMs, formatRatio, type BackendBenchRun, type BenchStage } from '../../src/model/bench-stages.ts';
+import { formatMs, formatRatio, sizeLabel, type BackendBenchRun, type BenchStage } from '../../src/model/bench-stages.ts';
 
 export const TABLE_COLUMNS = [
-  'Backend', 'Input (HxW)', 'Session create', 'Preprocess / image', 'Encoder / image', 'Decoder + head',
+  'Backend', 'Input (WxH)', 'Session create', 'Preprocess / image', 'Encoder / image', 'Decoder + head',
   'SVD + motion avg.', 'Whole pair', 'Pair vs first', 'Memory (MiB)',
 ] as const;
 
@@ -33,10 +33,10 @@ export function tableRows(runs: readonly BackendBenchRun[]): TableRow[] {
       const pair = med('pair');
       if (!basePair.has(r.mode)) basePair.set(r.mode, pair);
       rows.push({
-        id: `${run.id}@${r.inputShape.join('x')}`,
+        id: `${run.id}@${sizeLabel(r.inputShape)}`,
         cells: [
           run.label,
-          r.inputShape.join('x'),
+          sizeLabel(r.inputShape),
           formatMs(run.sessionCreateMs),
           formatMs(med('preprocess')),
           formatMs(med('encoder')),
