@@ -2,10 +2,11 @@
  * Page side of the worker protocol: numbers requests, forwards every worker event to one listener, resolves
  * image inspections as promises, and replaces a worker that died (reporting it, never silently).
  */
-import type { InspectImageRequest, WorkerErrorEvent, WorkerEvent, WorkerRequest } from './protocol.ts';
+import type { FrameDataMessage, FrameErrorMessage, InspectImageRequest, WorkerErrorEvent, WorkerEvent, WorkerRequest } from './protocol.ts';
 
 type WithoutId<T> = T extends { requestId: number } ? Omit<T, 'requestId'> : never;
-export type ClientRequest = WithoutId<Exclude<WorkerRequest, { type: 'cancel' }>>;
+/** Requests that get a new id (cancel and the answers to a worker's frame-request reuse an existing one). */
+export type ClientRequest = WithoutId<Exclude<WorkerRequest, { type: 'cancel' | 'frame-data' | 'frame-error' }>>;
 
 export type ImageInfoEvent = Extract<WorkerEvent, { type: 'image-info' }>;
 
@@ -53,7 +54,7 @@ export class InferenceClient {
   }
 
   private dispatch(ev: WorkerEvent): void {
-    if (ev.type === 'result' || ev.type === 'model-loaded' || ev.type === 'cancelled' || (ev.type === 'error' && ev.requestId !== null)) {
+    if (ev.type === 'result' || ev.type === 'model-loaded' || ev.type === 'localize-done' || ev.type === 'cancelled' || (ev.type === 'error' && ev.requestId !== null)) {
       this.cancelFlags.delete(ev.requestId as number);
     }
     if (ev.type === 'image-info' || (ev.type === 'error' && ev.requestId !== null && this.inspections.has(ev.requestId))) {
@@ -72,7 +73,7 @@ export class InferenceClient {
   send(req: ClientRequest): number {
     const requestId = this.nextId++;
     let full = { ...req, requestId } as WorkerRequest;
-    if ((full.type === 'run' || full.type === 'load-model') && typeof SharedArrayBuffer !== 'undefined' && globalThis.crossOriginIsolated) {
+    if ((full.type === 'run' || full.type === 'load-model' || full.type === 'localize') && typeof SharedArrayBuffer !== 'undefined' && globalThis.crossOriginIsolated) {
       const flag = new Int32Array(new SharedArrayBuffer(4));
       this.cancelFlags.set(requestId, flag);
       full = { ...full, cancelFlag: flag };
@@ -88,7 +89,10 @@ export class InferenceClient {
     this.worker.postMessage({ type: 'cancel', requestId } satisfies WorkerRequest);
   }
 
-
+  /** Answers a worker's `frame-request` (a transferred ImageBitmap goes in `transfer`). */
+  answerFrame(message: FrameDataMessage | FrameErrorMessage, transfer: Transferable[] = []): void {
+    this.worker.postMessage(message, transfer);
+  }
 
   /** Checks one image in the worker; rejects with ImageInspectError carrying the clear message. */
   inspect(file: File, previewSize: number): Promise<ImageInfoEvent> {

@@ -1,13 +1,16 @@
 /// <reference lib="webworker" />
 /**
  * The inference worker: every ORT call, download, image decode and preprocessing of the app happens here, so the
- * page never freezes. Speaks the protocol in protocol.ts. Model loads and runs go through one JobQueue (ORT
- * rejects overlapping runs); image inspection and cache queries answer at once. Every failure becomes an `error`
+ * page never freezes. Speaks the protocol in protocol.ts. Model loads, pair runs and localize runs go through one
+ * JobQueue (ORT rejects overlapping runs); image inspection, cache queries and the page's frame answers (for a
+ * localize run, see localize-job.ts) are handled at once. Every failure becomes an `error`
  * message, uncaught ones included: the worker never dies silently.
  */
 import { CheckpointError } from '../../src/model/checkpoint.ts';
 import { ConfigError } from '../../src/model/config.ts';
 import { ImageDecodeError } from '../../src/model/image-errors.ts';
+import { LocalizeInputError } from '../../src/model/localize.ts';
+import { preprocessImage, type PreprocessedImage } from '../../src/model/preprocess.ts';
 import { estimateRelativePose } from '../../src/model/relative-pose.ts';
 import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
 import type { OrtRuntime } from '../../src/model/runtime/types.ts';
@@ -17,6 +20,7 @@ import { weightIndexAsSafetensorsHeader } from '../../src/model/weights/tensor-i
 import { chooseBackend, probeWebGpu, wasmThreadCount, type GpuLike } from './backend-select.ts';
 import { decodeForRun, inspectImage, networkInputBitmap, preprocessForRun } from './images.ts';
 import { JobCancelled, JobQueue, type JobContext, type JobOutcome } from './job-queue.ts';
+import { FrameRequests, LocalizeFrameError, runLocalizeJob } from './localize-job.ts';
 import { ModelSourceError, resolveCatalogModel, resolveLocalFiles, type ResolvedCheckpoint } from './model-source.ts';
 import type {
   Capabilities,
@@ -24,8 +28,12 @@ import type {
   ErrorCode,
   LoadedModelInfo,
   LoadModelRequest,
+  LocalizeFramePayload,
+  LocalizeRequest,
+  LocalizeSummary,
   PairResultData,
   ProgressStage,
+  Resolution,
   RunBackend,
   RunRequest,
   WorkerEvent,
@@ -243,8 +251,45 @@ async function runPair(req: RunRequest, ctx: JobContext): Promise<{ result: Pair
   return { result, previews };
 }
 
+const frameRequests = new FrameRequests((event) => post(event));
+
+/** A video frame from the page (display size, RGBA via a 2D canvas: exact for opaque pixels); closes the bitmap. */
+function bitmapPixels(image: ImageBitmap): { data: Uint8ClampedArray; width: number; height: number; channels: 4 } {
+  try {
+    const { width, height } = image;
+    const canvas = new OffscreenCanvas(width, height);
+    const context = canvas.getContext('2d', { willReadFrequently: true });
+    if (!context) throw new Error('no 2D canvas context in the worker');
+    context.drawImage(image, 0, 0);
+    return { data: context.getImageData(0, 0, width, height).data, width, height, channels: 4 };
+  } finally {
+    image.close();
+  }
+}
+
+async function prepareFrame(payload: LocalizeFramePayload, name: string, resolution: Resolution): Promise<PreprocessedImage> {
+  if (payload.kind === 'file') return preprocessForRun(await decodeForRun(payload.file), name, resolution);
+  return preprocessImage(bitmapPixels(payload.image), resolution);
+}
+
+async function runLocalize(req: LocalizeRequest, ctx: JobContext): Promise<LocalizeSummary> {
+  const loaded = current;
+  if (!loaded) throw new UserError('no-model', 'no model is loaded: load Reloc3r-224/512 or open a checkpoint first');
+  return runLocalizeJob(req, ctx, {
+    model: loaded.model,
+    backend: loaded.info.backend,
+    dtype: loaded.info.dtype,
+    label: loaded.info.label,
+    frames: frameRequests,
+    post: (event) => post(event),
+    prepare: prepareFrame,
+  });
+}
+
 function errorCodeOf(e: unknown, fallback: ErrorCode): ErrorCode {
   if (e instanceof UserError) return e.code;
+  if (e instanceof LocalizeFrameError) return e.code;
+  if (e instanceof LocalizeInputError) return 'localize-input';
   if (e instanceof ImageDecodeError) return e.code;
   if (e instanceof WeightsError) return 'download';
   if (e instanceof ModelSourceError || e instanceof ConfigError || e instanceof CheckpointError) return 'model-load';
@@ -255,7 +300,8 @@ function postError(requestId: number | null, e: unknown, fallback: ErrorCode): v
   const imageIndex = e instanceof ImageDecodeError ? (e as ImageDecodeError & { imageIndex?: 0 | 1 }).imageIndex : undefined;
   let message = messageOf(e);
   if (e instanceof WeightsError && e.code === 'storage') message = `weights cache: ${message}`;
-  post({ type: 'error', requestId, code: errorCodeOf(e, fallback), message, imageIndex });
+  const framePosition = e instanceof LocalizeFrameError ? e.position : undefined;
+  post({ type: 'error', requestId, code: errorCodeOf(e, fallback), message, imageIndex, framePosition });
 }
 
 function settle<T>(requestId: number, position: number, outcome: Promise<JobOutcome<T>>, onDone: (v: T) => void, fallback: ErrorCode): void {
@@ -294,6 +340,15 @@ async function handle(req: WorkerRequest): Promise<void> {
       );
       return;
     }
+    case 'localize': {
+      const { position, outcome } = queue.add(req.requestId, (ctx) => runLocalize(req, ctx), { cancelled: flagProbe(req.cancelFlag) });
+      settle(req.requestId, position, outcome, (summary) => post({ type: 'localize-done', requestId: req.requestId, summary }), 'inference');
+      return;
+    }
+    case 'frame-data':
+    case 'frame-error':
+      frameRequests.answer(req);
+      return;
     case 'cancel':
       queue.cancel(req.requestId);
       return;

@@ -9,14 +9,20 @@
  *   cancel         a queued job is dropped, a running one stops at its next checkpoint; either way `cancelled`
  *   cache-info     what the weights cache holds -> `cache`
  *   cache-remove   delete one model from the cache -> `cache`
+ *   localize       a frame sequence against two keyframes (src/model/localize.ts) -> `localized-frame` per frame as
+ *                  it is ready, then `localize-done`. The worker pulls the frames one at a time: it posts
+ *                  `frame-request` and the page answers `frame-data` (an image File, or decoded video pixels as an
+ *                  ImageBitmap) or `frame-error`, both under the localize request's id (they are answers, not requests)
  *
  * Worker -> page (`WorkerEvent`): `ready` (once, with the platform's capabilities), `queued`, `progress`,
- * `model-loaded`, `model-unloaded`, `image-info`, `result`, `cancelled`, `cache`, `error`. Jobs that touch ORT (load-model, run) run
+ * `model-loaded`, `model-unloaded`, `image-info`, `result`, `cancelled`, `cache`, `error`, and for localize
+ * `frame-request`, `localized-frame`, `localize-done`. Jobs that touch ORT (load-model, run, localize) run
  * one at a time in arrival order; inspect-image and the cache requests answer at once.
  *
  * Everything here is structured-clonable plain data (File and ImageBitmap included; bitmaps are transferred).
  */
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
+import type { LocalizedFrame } from '../../src/model/localize.ts';
 import type { ModelId } from '../../src/model/weights/catalog.ts';
 
 export type BackendPreference = 'auto' | 'webgpu' | 'wasm';
@@ -86,10 +92,50 @@ export interface RunRequest {
   resolution: Resolution;
 }
 
+export interface LocalizeRequest {
+  type: 'localize';
+  requestId: number;
+  cancelFlag?: CancelFlag;
+  /** One display name per frame, in sequence order (frame i is asked for as position i). */
+  frameNames: string[];
+  /** Keyframes A and B as positions in frameNames (distinct). */
+  keyframes: [number, number];
+  /** Distance A-B in metres; absent: unit baseline. */
+  baseline?: number;
+  /** Add the previously localized query as a third database view (the reference demo's seq mode). */
+  sequential: boolean;
+  resolution: Resolution;
+}
+
+/** One frame handed to the worker: an image file (decoded there) or a decoded video frame (display size). */
+export type LocalizeFramePayload =
+  | { kind: 'file'; file: File }
+  | { kind: 'bitmap'; image: ImageBitmap };
+
+/** The page's answer to `frame-request` (requestId = the localize request's). */
+export interface FrameDataMessage {
+  type: 'frame-data';
+  requestId: number;
+  position: number;
+  /** An ImageBitmap is transferred (the worker closes it). */
+  frame: LocalizeFramePayload;
+}
+
+export interface FrameErrorMessage {
+  type: 'frame-error';
+  requestId: number;
+  position: number;
+  /** A user-facing sentence (e.g. the video decoder failed on this frame). */
+  message: string;
+}
+
 export type WorkerRequest =
   | LoadModelRequest
   | InspectImageRequest
   | RunRequest
+  | LocalizeRequest
+  | FrameDataMessage
+  | FrameErrorMessage
   | { type: 'cancel'; requestId: number }
   | { type: 'cache-info'; requestId: number }
   | { type: 'cache-remove'; requestId: number; model: string };
@@ -102,7 +148,8 @@ export type ProgressStage =
   | 'preprocess'
   | 'encode-1'
   | 'encode-2'
-  | 'decode';
+  | 'decode'
+  | 'localize';
 
 export interface DownloadInfo {
   file: string;
@@ -182,6 +229,34 @@ export interface RunImageInfo {
   height: number;
 }
 
+/** A localized frame as plain data: camToWorld (OpenCV axes, world = keyframe A), flags, raw heads, timings. */
+export type LocalizedFrameData = LocalizedFrame;
+
+export interface LocalizeProgressData {
+  /** Frames with a result so far (keyframes included). */
+  done: number;
+  total: number;
+  elapsedMs: number;
+  /** Mean query time so far times the queries left; null before the first query. */
+  etaMs: number | null;
+}
+
+export interface LocalizeSummary {
+  frames: number;
+  keyframes: [number, number];
+  sequential: boolean;
+  /** Metres, or null for the unit baseline. */
+  baseline: number | null;
+  resolution: Resolution;
+  backend: RunBackend;
+  dtype: DtypePreference;
+  model: string;
+  /** [H, W] of the network input of each frame, in sequence order. */
+  inputShapes: Array<[number, number]>;
+  /** From the job's start to the last frame. */
+  elapsedMs: number;
+}
+
 export type ImageErrorKind =
   | 'unreadable'
   | 'not-an-image'
@@ -197,6 +272,8 @@ export type ErrorCode =
   | ImageErrorKind
   | 'no-model'
   | 'model-load'
+  | 'frame-input'
+  | 'localize-input'
   | 'download'
   | 'inference'
   | 'cache'
@@ -210,6 +287,8 @@ export interface WorkerErrorEvent {
   message: string;
   /** Which image of a run the error is about (0 or 1), when it is about one. */
   imageIndex?: 0 | 1;
+  /** Which frame of a localize run the error is about (its position), when it is about one. */
+  framePosition?: number;
 }
 
 export interface CacheEntryInfo {
@@ -227,6 +306,10 @@ export type WorkerEvent =
   | { type: 'model-unloaded'; requestId: number }
   | { type: 'image-info'; requestId: number; name: string; width: number; height: number; format: string; preview: ImageBitmap }
   | { type: 'result'; requestId: number; result: PairResultData; previews: [ImageBitmap, ImageBitmap] }
+  /** A localize run needs frame `position`: answer with `frame-data` or `frame-error`. */
+  | { type: 'frame-request'; requestId: number; position: number }
+  | { type: 'localized-frame'; requestId: number; frame: LocalizedFrameData; progress: LocalizeProgressData }
+  | { type: 'localize-done'; requestId: number; summary: LocalizeSummary }
   | { type: 'cancelled'; requestId: number; wasRunning: boolean }
   | { type: 'cache'; requestId: number; kind: string; entries: CacheEntryInfo[]; usage: number | null; quota: number | null }
   | WorkerErrorEvent;
