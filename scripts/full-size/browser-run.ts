@@ -1,0 +1,31 @@
+/**
+ * Browser side of the full-size check (loaded by the page through Vite): reads the safetensors header with
+ * Range requests, then builds and runs the model on onnxruntime-web WASM with the weights given as a URL
+ * (ORT fetches the file; the app's path) or through a Range-request reader (each session reads its byte runs).
+ */
+import { createOrtWebRuntime } from '../../src/model/runtime/ort-web.ts';
+import type { WeightsRangeReader } from '../../src/model/reloc3r-model.ts';
+import { parseSafetensorsHeader, safetensorsHeaderSize } from '../../src/model/safetensors.ts';
+import { type PairRunResult, runFullSizePair } from './pair-run.ts';
+
+async function range(url: string, offset: number, length: number): Promise<{ bytes: Uint8Array; size: number }> {
+  const r = await fetch(url, { headers: { Range: `bytes=${offset}-${offset + length - 1}` } });
+  if (r.status !== 206) throw new Error(`Range request: HTTP ${r.status}`);
+  const size = Number(/\/(\d+)$/.exec(r.headers.get('Content-Range') ?? '')?.[1] ?? NaN);
+  return { bytes: new Uint8Array(await r.arrayBuffer()), size };
+}
+
+export async function runInBrowser(opts: { url: string; mode: 'url' | 'range'; threads: number }): Promise<PairRunResult & { crossOriginIsolated: boolean }> {
+  const first = await range(opts.url, 0, 8);
+  const head = await range(opts.url, 0, safetensorsHeaderSize(first.bytes));
+  const header = parseSafetensorsHeader(head.bytes, first.size);
+  const reader: WeightsRangeReader = { read: async (offset, length) => (await range(opts.url, offset, length)).bytes };
+  const result = await runFullSizePair(
+    createOrtWebRuntime({ numThreads: opts.threads }),
+    header,
+    opts.mode === 'url' ? opts.url : reader,
+    opts.mode === 'url' ? 'whole-file' : 'ranges',
+    undefined,
+  );
+  return { ...result, crossOriginIsolated };
+}
