@@ -136,7 +136,7 @@ export async function runChromiumBench(options: ChromiumBenchOptions): Promise<C
         peakMemoryMb: mem.totalPeakMb,
         memoryNote:
           `Chromium process tree peak PSS (idle page ${idle.totalPeakMb} MiB; largest process: ${mem.largestType} ${mem.largestPeakMb} MiB)` +
-          (run.peakMemoryMb !== null ? `; page JS+WASM after the runs ${run.peakMemoryMb} MiB` : ''),
+          (run.peakMemoryMb !== null ? `; page JS+WASM snapshot ${run.peakMemoryMb} MiB` : ''),
       });
     }
     return { chromium: browser.version(), environment, idleTreeMb: idle.totalPeakMb, runs };

@@ -76,6 +76,7 @@ async function runJob(job: BenchJob): Promise<void> {
         onProgress: (progress) => post({ type: 'progress', mode, progress }),
       });
       partial.results.push(result);
+      post({ type: 'partial', run: partial });
     }
     // The sessions stay alive: the page measures memory now, then terminates this worker.
     post({ type: 'done', run: partial });

@@ -5,7 +5,7 @@
  */
 import './bench.css';
 import { h, setChildren, setText } from '../ui/dom.ts';
-import { sizeLabel } from '../../src/model/bench-stages.ts';
+import { sizeLabel, type BackendBenchRun } from '../../src/model/bench-stages.ts';
 import { adapterInfo, adapterSummary, type AdapterInfo, type GpuForInfo } from './adapter-info.ts';
 import { cachedModels, randomModelBytes, type ModelChoice } from './models.ts';
 import type { BenchConfig } from './protocol.ts';
@@ -98,7 +98,9 @@ async function start(root: HTMLElement): Promise<void> {
     h('fieldset', {}, h('legend', {}, 'Input size'), check('res224', '224x224', true), check('res512', '512x384 (landscape)', true)),
     h('fieldset', {}, h('legend', {}, 'Backends'),
       h('span', { class: 'choice' }, check('wasm', 'WASM fp32', true), ' threads ', threadsSelect),
-      check('webgpu32', 'WebGPU fp32', adapter.available, !adapter.available, adapter.available ? '' : 'no adapter'),
+      // A software adapter (SwiftShader) is offered but not preselected: a full-size pair takes many minutes on it.
+      check('webgpu32', 'WebGPU fp32', adapter.available && !adapter.isFallbackAdapter, !adapter.available,
+        !adapter.available ? 'no adapter' : adapter.isFallbackAdapter ? 'software fallback adapter: very slow' : ''),
       check('webgpu16', 'WebGPU fp16', adapter.shaderF16, !adapter.shaderF16, adapter.shaderF16 ? '' : "adapter lacks 'shader-f16'"),
     ),
     h('fieldset', {}, h('legend', {}, 'Runs'),
@@ -122,13 +124,16 @@ async function start(root: HTMLElement): Promise<void> {
     form,
     h('section', { class: 'panel' }, h('div', { class: 'buttons' }, runButton, cancelButton, exportButton), status,
       h('p', { class: 'hint' }, 'Medians over the timed runs. Preprocess = decode + resize of one image; encoder per image; decoder + head per pair; SVD + motion avg. = both heads\' 3x3 SVDs plus one two-view motion averaging; whole pair = all of it end to end.'),
-      modelNote, table),
+      modelNote, h('div', { class: 'table-scroll' }, table)),
   );
 
   let report: BenchPageReport | null = null;
+  /** The configuration running now: its finished resolutions, and a line for its last run. */
+  let partial: BackendBenchRun | null = null;
   const live = new Map<string, HTMLElement>();
   const render = (): void => {
-    setChildren(tbody, ...(report ? tableRows(report.runs) : []).map((r) =>
+    const runs = [...(report?.runs ?? []), ...(partial ? [partial] : [])];
+    setChildren(tbody, ...tableRows(runs).map((r) =>
       h('tr', { 'data-row': r.id }, ...r.cells.map((c) => h('td', {}, c)), r.error ? h('td', { class: 'error' }, r.error) : null)), ...live.values());
   };
   const setState = (state: string, text: string): void => {
@@ -151,8 +156,13 @@ async function start(root: HTMLElement): Promise<void> {
           h('td', { colSpan: 8 }, `last run: pair ${Math.round(t.pairMs)} ms (encoder ${Math.round(t.encoderMs[0])} + ${Math.round(t.encoderMs[1])} ms, decoder ${Math.round(t.decoderHeadMs)} ms)`)));
         render();
       }
+    } else if (e.type === 'partial') {
+      partial = e.run;
+      live.clear();
+      render();
     } else {
-      live.delete(e.run.id);
+      live.clear();
+      partial = null;
       report = e.report;
       render();
     }
@@ -165,6 +175,7 @@ async function start(root: HTMLElement): Promise<void> {
     cancelButton.disabled = false;
     exportButton.disabled = true;
     report = null;
+    partial = null;
     live.clear();
     render();
     try {
@@ -185,6 +196,7 @@ async function start(root: HTMLElement): Promise<void> {
       throw e;
     } finally {
       live.clear();
+      partial = null;
       render();
       controller = null;
       runButton.disabled = false;

@@ -45,5 +45,7 @@ export type BenchWorkerEvent =
   | { type: 'status'; message: string }
   | { type: 'created'; sessionCreateMs: number }
   | { type: 'progress'; mode: 224 | 512; progress: PairBenchProgress }
+  /** One resolution finished: the run so far (for a live table). */
+  | { type: 'partial'; run: BackendBenchRun }
   | { type: 'done'; run: BackendBenchRun }
   | { type: 'error'; message: string; run: BackendBenchRun | null };

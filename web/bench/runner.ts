@@ -46,6 +46,8 @@ export interface BenchPageReport {
 export type RunnerEvent =
   | { type: 'status'; message: string }
   | { type: 'progress'; config: BenchConfig; mode: 224 | 512; progress: PairBenchProgress }
+  /** A configuration's results so far (some resolutions done). */
+  | { type: 'partial'; run: BackendBenchRun }
   | { type: 'run'; run: BackendBenchRun; report: BenchPageReport };
 
 export const EXAMPLE_PAIR = [
@@ -119,18 +121,26 @@ function runInWorker(
       ev.preventDefault();
       finish(() => reject(new Error(`${config.label}: the benchmark worker failed: ${ev.message || 'could not load its script'}`)));
     };
+    // Memory is read while the sessions exist: requested once they are created, it resolves with a later GC
+    // (Chromium may take ~20 s), usually during the runs; at the end it is awaited for at most 3 s more.
+    let memory: Promise<number | null> = Promise.resolve(null);
     worker.onmessage = (ev: MessageEvent<BenchWorkerEvent>) => {
       const e = ev.data;
       if (e.type === 'status') options.onEvent?.({ type: 'status', message: e.message });
-      else if (e.type === 'created') options.onEvent?.({ type: 'status', message: `${config.label}: sessions created in ${(e.sessionCreateMs / 1000).toFixed(1)} s` });
-      else if (e.type === 'progress') options.onEvent?.({ type: 'progress', config, mode: e.mode, progress: e.progress });
+      else if (e.type === 'created') {
+        memory = measurePageMemoryMb(120_000);
+        options.onEvent?.({ type: 'status', message: `${config.label}: sessions created in ${(e.sessionCreateMs / 1000).toFixed(1)} s` });
+      } else if (e.type === 'progress') options.onEvent?.({ type: 'progress', config, mode: e.mode, progress: e.progress });
+      else if (e.type === 'partial') options.onEvent?.({ type: 'partial', run: e.run });
       else if (e.type === 'done') {
-        options.onEvent?.({ type: 'status', message: `${config.label}: measuring memory` });
-        void measurePageMemoryMb().then((mb) => {
+        options.onEvent?.({ type: 'status', message: `${config.label}: reading memory` });
+        void Promise.race([memory, new Promise<null>((r) => setTimeout(() => r(null), 3000))]).then((mb) => {
           const run: BackendBenchRun = {
             ...e.run,
             peakMemoryMb: mb,
-            memoryNote: mb === null ? 'not available in this browser' : 'page + workers JS/WASM memory after the runs (measureUserAgentSpecificMemory; GPU buffers not included)',
+            memoryNote: mb === null
+              ? 'not measured (measureUserAgentSpecificMemory unavailable or not ready)'
+              : 'page + worker JS/WASM memory, one snapshot while the sessions exist (measureUserAgentSpecificMemory; GPU buffers not included)',
           };
           finish(() => resolve(run));
         });
