@@ -69,6 +69,23 @@ describe('InferenceClient', () => {
     expect(workers[0].posted.at(-1)).toEqual({ type: 'cancel', requestId: id });
   });
 
+  it('localize gets an id; answers to frame requests are posted under the localize id, not a new one', () => {
+    const { client, workers, events } = setup();
+    const w = workers[0];
+    const id = client.send({ type: 'localize', frameNames: ['a.png', 'b.png'], keyframes: [0, 1], sequential: false, resolution: 224 });
+    expect(w.posted[0]).toMatchObject({ type: 'localize', requestId: id, keyframes: [0, 1] });
+    w.emit({ type: 'frame-request', requestId: id, position: 1 });
+    expect(events).toEqual([{ type: 'frame-request', requestId: id, position: 1 }]);
+    client.answerFrame({ type: 'frame-data', requestId: id, position: 1, frame: { kind: 'file', file } });
+    client.answerFrame({ type: 'frame-error', requestId: id, position: 0, message: 'no picture' });
+    expect(w.posted.slice(1)).toEqual([
+      { type: 'frame-data', requestId: id, position: 1, frame: { kind: 'file', file } },
+      { type: 'frame-error', requestId: id, position: 0, message: 'no picture' },
+    ]);
+    const next = client.send({ type: 'cache-info' });
+    expect(next).toBe(id + 1); // answering did not use up an id
+  });
+
   it('a worker that fails is reported, replaced by a fresh one, and pending inspections are rejected', async () => {
     const { client, workers, crashes } = setup();
     const pending = client.inspect(file, 100);

@@ -43,7 +43,8 @@ export function previewHeight(count: number, aspect: number): number {
 }
 
 function folderOf(files: readonly File[]): string | null {
-  const paths = files.map((f) => f.webkitRelativePath).filter((p) => p.includes('/'));
+  // webkitRelativePath is '' outside a folder pick (and missing outside browsers).
+  const paths = files.map((f) => (typeof f.webkitRelativePath === 'string' ? f.webkitRelativePath : '')).filter((p) => p.includes('/'));
   if (paths.length !== files.length || paths.length === 0) return null;
   const top = paths[0].split('/')[0];
   return paths.every((p) => p.split('/')[0] === top) ? top : null;
