@@ -49,7 +49,7 @@ function fakeVideo() {
   return { video, passes, decoded, returned: () => returned };
 }
 
-const labelOf = (p: { payload: { kind: string; image?: ImageBitmap } }): string => (p.payload as { image: FakeBitmap }).image.label;
+const labelOf = (p: { transfer: Transferable[] }): string => (p.transfer[0] as unknown as FakeBitmap).label;
 
 describe('VideoFrameServer', () => {
   it('serves A, B, then the queries with one pass each from the asked position; prefetched frames not asked for are closed', async () => {
