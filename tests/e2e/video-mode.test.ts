@@ -288,6 +288,30 @@ describe('video mode (apple.mp4, small golden checkpoint, 224, WASM)', () => {
     expect(json[0].timestamp).toBe(1341847980.722988);
   });
 
+  it('every control of the video mode has an accessible name', async () => {
+    const snapshot = await page().locator('#panel-video').ariaSnapshot();
+    const controls = snapshot.split('\n').filter((l) => /^\s*- (button|checkbox|radio|slider|spinbutton|textbox|combobox|tab)\b/.test(l));
+    expect(controls.length).toBeGreaterThan(25); // model card, inputs, radios, selects, scrubber, strip, exports
+    const unnamed = controls.filter((l) => !/^\s*- \w+ "[^"]+"/.test(l));
+    expect(unnamed).toEqual([]);
+  });
+
+  it('dropping photos onto the drop zone opens them as a set', async () => {
+    const p = page();
+    await p.evaluate(async () => {
+      const dt = new DataTransfer();
+      for (const name of ['tum-fr3-long-office-1341847982.730674.jpg', 'tum-fr3-long-office-1341847980.722988.jpg']) {
+        dt.items.add(new File([await (await fetch(`examples/${name}`)).blob()], name, { type: 'image/jpeg' }));
+      }
+      const zone = document.querySelector('[data-testid=frames-drop]')!;
+      zone.dispatchEvent(new DragEvent('dragover', { dataTransfer: dt, bubbles: true, cancelable: true }));
+      zone.dispatchEvent(new DragEvent('drop', { dataTransfer: dt, bubbles: true, cancelable: true }));
+    });
+    await expect.poll(() => p.getByTestId('frame-strip').locator('button').count()).toBe(2);
+    expect(await p.getByRole('button', { name: /^Frame 0: tum-fr3-long-office-1341847980\.722988\.jpg, keyframe A$/ }).count()).toBe(1);
+    expect(await p.getByTestId('trajectory-scene').getAttribute('data-frames')).toBe('0'); // new frames: the old trajectory is gone
+  });
+
   it('no console errors, and no request left 127.0.0.1', () => {
     expect(session.consoleErrors).toEqual([]);
     expect(foreignRequests(session.requests)).toEqual([]);

@@ -33,7 +33,7 @@ export function localizeCard(store: Store<VideoModeState>, app: Store<AppState>,
   const baseName = uniqueId('baseline');
   const unitRadio = h('input', { type: 'radio', name: baseName, value: 'unit' });
   const metresRadio = h('input', { type: 'radio', name: baseName, value: 'metres' });
-  const metresInput = h('input', { type: 'number', min: '0', step: 'any', placeholder: 'e.g. 0.5', class: 'num', 'aria-label': 'Baseline in metres' });
+  const metresInput = h('input', { type: 'number', min: '0', step: 'any', placeholder: '0.5', class: 'num', 'aria-label': 'Baseline in metres' });
   const applyBaseline = (): void => actions.setBaseline(metresRadio.checked ? { mode: 'metres', text: metresInput.value } : { mode: 'unit' });
   unitRadio.addEventListener('change', applyBaseline);
   metresRadio.addEventListener('change', () => {
@@ -140,6 +140,7 @@ export function localizeCard(store: Store<VideoModeState>, app: Store<AppState>,
       setText(numbers, '');
     }
     status.classList.toggle('active', running);
+    show(progress, run !== null || s.outcome !== null);
 
     const L = a.model.loaded;
     setText(runtime, L
