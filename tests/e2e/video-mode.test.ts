@@ -156,6 +156,15 @@ describe('video mode (apple.mp4, small golden checkpoint, 224, WASM)', () => {
     expect(await p.getByLabel('Keyframe A', { exact: true }).inputValue()).toBe('0');
     expect(await p.getByLabel('Keyframe B', { exact: true }).inputValue()).toBe('24');
     expect(await p.getByRole('button', { name: 'Frame 24: frame_0048.png, keyframe B' }).count()).toBe(1);
+    // Any two frames can be keyframes; picking the other keyframe's frame swaps them.
+    await p.getByLabel('Keyframe B', { exact: true }).selectOption('10');
+    expect(await p.getByRole('button', { name: 'Frame 10: frame_0020.png, keyframe B' }).count()).toBe(1);
+    await p.getByRole('button', { name: 'Frame 10: frame_0020.png, keyframe B' }).click();
+    await p.getByRole('button', { name: 'Selected frame → A' }).click();
+    expect([await p.getByLabel('Keyframe A', { exact: true }).inputValue(), await p.getByLabel('Keyframe B', { exact: true }).inputValue()]).toEqual(['10', '0']);
+    await p.getByLabel('Keyframe A', { exact: true }).selectOption('0');
+    await p.getByLabel('Keyframe B', { exact: true }).selectOption('24');
+    expect([await p.getByLabel('Keyframe A', { exact: true }).inputValue(), await p.getByLabel('Keyframe B', { exact: true }).inputValue()]).toEqual(['0', '24']);
     expect(cli.frames.map((f) => f.name)).toEqual(Array.from({ length: 25 }, (_, i) => `frame_${String(2 * i).padStart(4, '0')}.png`));
   });
 
@@ -290,9 +299,9 @@ describe('video mode (apple.mp4, small golden checkpoint, 224, WASM)', () => {
 
   it('every control of the video mode has an accessible name', async () => {
     const snapshot = await page().locator('#panel-video').ariaSnapshot();
-    const controls = snapshot.split('\n').filter((l) => /^\s*- (button|checkbox|radio|slider|spinbutton|textbox|combobox|tab)\b/.test(l));
+    const controls = snapshot.split('\n').filter((l) => /^\s*- '?(button|checkbox|radio|slider|spinbutton|textbox|combobox|tab)\b/.test(l));
     expect(controls.length).toBeGreaterThan(25); // model card, inputs, radios, selects, scrubber, strip, exports
-    const unnamed = controls.filter((l) => !/^\s*- \w+ "[^"]+"/.test(l));
+    const unnamed = controls.filter((l) => !/^\s*- '?\w+ "[^"]+"/.test(l));
     expect(unnamed).toEqual([]);
   });
 

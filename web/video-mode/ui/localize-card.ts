@@ -88,7 +88,7 @@ export function localizeCard(store: Store<VideoModeState>, app: Store<AppState>,
     if (optionsFor !== s.frames) {
       optionsFor = s.frames;
       for (const sel of [selA, selB]) {
-        sel.replaceChildren(...s.frames.map((f) => h('option', { value: String(f.position) }, `#${f.position} · ${f.name}`)));
+        sel.replaceChildren(...s.frames.map((f) => h('option', { value: String(f.position), title: f.name }, `#${f.position} · ${f.name.replace(/\.[^.]*$/, '')}`)));
       }
     }
     const kf = effectiveKeyframes(s);

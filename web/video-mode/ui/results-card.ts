@@ -68,8 +68,8 @@ export function resultsCard(store: Store<VideoModeState>, actions: VideoActions)
     h('caption', { class: 'visually-hidden' }, 'Camera pose of every frame (world = keyframe A)'),
     h('thead', {}, h('tr', {},
       h('th', { scope: 'col' }, '#'), h('th', { scope: 'col' }, 'Frame'), h('th', { scope: 'col' }, 'Role'),
-      h('th', { scope: 'col' }, 'x'), h('th', { scope: 'col' }, 'y'), h('th', { scope: 'col' }, 'z'),
-      h('th', { scope: 'col' }, 'Rot.'), h('th', { scope: 'col' }, 'Note'))),
+      h('th', { scope: 'col', class: 'num' }, 'x'), h('th', { scope: 'col', class: 'num' }, 'y'), h('th', { scope: 'col', class: 'num' }, 'z'),
+      h('th', { scope: 'col', class: 'num', title: 'rotation angle relative to keyframe A' }, 'Rot.'), h('th', { scope: 'col' }, 'Note'))),
     tbody);
   const tableWrap = h('div', { class: 'table-wrap' }, table);
   const empty = h('p', { class: 'hint' }, 'No poses yet: load frames, then “Localize frames”.');
