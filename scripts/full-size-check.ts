@@ -23,11 +23,13 @@ import { basename, dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { parseArgs } from 'node:util';
 import type { IncomingMessage, ServerResponse } from 'node:http';
+import { DEFAULT_RELOC3R_CONFIG } from '../src/model/config.ts';
 import { convertFileToFp16 } from '../src/model/convert-fp16-node.ts';
+import { exportOnnxNode } from '../src/model/export-onnx-node.ts';
 import { ortNodeRuntime } from '../src/model/runtime/ort-node.ts';
 import { openFileRange } from '../src/model/weights/cache-node.ts';
 import { readWeightIndex, weightIndexAsSafetensorsHeader } from '../src/model/weights/tensor-index.ts';
-import { type PairRunResult, runFullSizePair } from './full-size/pair-run.ts';
+import { type PairRunResult, runFullSizePair, syntheticImage } from './full-size/pair-run.ts';
 import { type TensorOrder, officialFullKeys, writeRandomFullCheckpoint } from './full-size/random-full-checkpoint.ts';
 
 const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '..');
@@ -55,6 +57,46 @@ async function nodeChild(weights: string, threads: number): Promise<void> {
   });
   await file.close();
   process.stdout.write(`${JSON.stringify({ kind: 'node', weights, threads, baselineMb, stages, ...r })}\n`);
+}
+
+/** Export (fp32 copy or fp16) into `outDir`, then load encoder.onnx/decoder.onnx *by path* in plain onnxruntime-node. */
+async function exportChild(weights: string, outDir: string, dtype: 'fp32' | 'fp16', threads: number): Promise<void> {
+  const ort = await import('onnxruntime-node');
+  const baselineMb = status('self', 'VmRSS');
+  const t0 = performance.now();
+  await exportOnnxNode({ weightsPath: weights, config: { ...DEFAULT_RELOC3R_CONFIG }, outDir, weights: dtype });
+  const exportS = (performance.now() - t0) / 1000;
+  const stages: Record<string, { peakMb: number; rssMb: number }> = { exported: { peakMb: status('self', 'VmHWM'), rssMb: status('self', 'VmRSS') } };
+  const opts = { intraOpNumThreads: threads, extra: { session: { intra_op: { allow_spinning: '0' } } } };
+  const t1 = performance.now();
+  const enc = await ort.InferenceSession.create(join(outDir, 'encoder.onnx'), opts);
+  const dec = await ort.InferenceSession.create(join(outDir, 'decoder.onnx'), opts);
+  const createS = (performance.now() - t1) / 1000;
+  stages.created = { peakMb: status('self', 'VmHWM'), rssMb: status('self', 'VmRSS') };
+  const pair = async () => {
+    const s0 = performance.now();
+    const e = [];
+    for (const w of [1, 2] as const) e.push(await enc.run({ image: new ort.Tensor('float32', syntheticImage(w), [1, 3, 224, 224]) }));
+    const s1 = performance.now();
+    const o = await dec.run({
+      tokens1: e[0].tokens, rope_cos1: e[0].rope_cos_dec, rope_sin1: e[0].rope_sin_dec,
+      tokens2: e[1].tokens, rope_cos2: e[1].rope_cos_dec, rope_sin2: e[1].rope_sin_dec,
+    });
+    const s2 = performance.now();
+    return { o, totalS: (s2 - s0) / 1000, encodeS: (s1 - s0) / 1000, decodeS: (s2 - s1) / 1000 };
+  };
+  const first = await pair();
+  const second = await pair();
+  stages.ran = { peakMb: status('self', 'VmHWM'), rssMb: status('self', 'VmRSS') };
+  const arr = (name: string) => [...(second.o[name].data as Float32Array)];
+  process.stdout.write(
+    `${JSON.stringify({
+      kind: 'node-export', weights, dtype, threads, baselineMb, exportS, stages, createS,
+      firstPairS: first.totalS, secondPairS: second.totalS, encodeS: second.encodeS, decodeS: second.decodeS,
+      outputs: { rot9_1: arr('rot9_1'), t_1: arr('t_1'), rot9_2: arr('rot9_2'), t_2: arr('t_2') },
+    })}\n`,
+  );
+  await Promise.all([enc.release(), dec.release()]);
 }
 
 async function convertChild(input: string, output: string): Promise<void> {
@@ -251,7 +293,7 @@ function row(label: string, r: ChildResult): string {
   return `| ${label} | ${s(r.createS)} | ${s(r.firstPairS)} | ${s(r.secondPairS)} (enc×2 ${s(r.encodeS)}, dec ${s(r.decodeS)}) | ${mb(peak)} | ${extra} |`;
 }
 
-async function all(dir: string, order: TensorOrder, outPath: string | undefined, skipBrowser: boolean): Promise<void> {
+async function all(dir: string, order: TensorOrder, outPath: string | undefined, skipBrowser: boolean, only: string | undefined): Promise<void> {
   const started = new Date();
   const load0 = loadavg();
   const files = await make(dir, order);
@@ -260,6 +302,8 @@ async function all(dir: string, order: TensorOrder, outPath: string | undefined,
     ['onnxruntime-node CPU, fp16 file (upcast at load), 2 threads', ['node', '--weights', files.fp16, '--threads', '2']],
     ['onnxruntime-node CPU, fp32 file, 1 thread', ['node', '--weights', files.fp32, '--threads', '1']],
     ['onnxruntime-node CPU, fp16 file, 1 thread', ['node', '--weights', files.fp16, '--threads', '1']],
+    ['onnxruntime-node CPU, export-onnx fp32 (encoder.onnx/decoder.onnx + .onnx.data by path, RoPE in-graph), 2 threads', ['node-export', '--weights', files.fp32, '--dtype', 'fp32', '--out-dir', join(dir, 'export-fp32'), '--threads', '2']],
+    ['onnxruntime-node CPU, export-onnx fp16 (f16 graphs, by path), 2 threads', ['node-export', '--weights', files.fp32, '--dtype', 'fp16', '--out-dir', join(dir, 'export-fp16'), '--threads', '2']],
   ];
   if (!skipBrowser) {
     runs.push(
@@ -270,7 +314,7 @@ async function all(dir: string, order: TensorOrder, outPath: string | undefined,
     );
   }
   const results: [string, ChildResult][] = [];
-  for (const [label, args] of runs) {
+  for (const [label, args] of runs.filter(([l], i) => i === 0 || !only || new RegExp(only).test(l))) {
     console.error(`running: ${label}`);
     const r = child(args);
     console.error(`  -> ${JSON.stringify({ ...r, outputs: undefined }).slice(0, 400)}`);
@@ -283,7 +327,7 @@ async function all(dir: string, order: TensorOrder, outPath: string | undefined,
   const md = [
     `# Full-size check (${started.toISOString().slice(0, 10)})`,
     '',
-    `Machine: ${cpus().length}-core ${cpus()[0]?.model ?? 'CPU'}, ${(totalmem() / 2 ** 30).toFixed(0)} GiB RAM, no GPU; Node ${process.version}; ` +
+    `Machine: ${cpus().length}-core ${cpus()[0]?.model ?? 'CPU'} (as /proc/cpuinfo names it), ${(totalmem() / 2 ** 30).toFixed(0)} GiB RAM, no GPU; Node ${process.version}; ` +
       `onnxruntime-node / onnxruntime-web 1.31.1; Chromium /usr/bin/chromium headless. Load average at start ${load0.map((x) => x.toFixed(1)).join(' ')} ` +
       `(other jobs were running: timings are noisy).`,
     '',
@@ -336,14 +380,18 @@ const { values, positionals } = parseArgs({
     threads: { type: 'string', default: '1' },
     mode: { type: 'string', default: 'url' },
     'skip-browser': { type: 'boolean', default: false },
+    'out-dir': { type: 'string' },
+    dtype: { type: 'string', default: 'fp32' },
+    only: { type: 'string' },
   },
 });
 const order = values.order as TensorOrder;
 if (!['sorted', 'reverse', 'shuffled'].includes(order)) throw new Error(`--order must be sorted, reverse or shuffled`);
 if (cmd === 'make') console.log(JSON.stringify(await make(values.dir, order)));
-else if (cmd === 'all') await all(values.dir, order, values.out, values['skip-browser']);
+else if (cmd === 'all') await all(values.dir, order, values.out, values['skip-browser'], values.only);
 else if (cmd === 'node' && values.weights) await nodeChild(values.weights, Number(values.threads));
 else if (cmd === 'chromium' && values.weights) await chromiumChild(values.weights, values.mode === 'range' ? 'range' : 'url', Number(values.threads));
+else if (cmd === 'node-export' && values.weights) await exportChild(values.weights, values['out-dir'] ?? join(values.dir, 'export'), values.dtype === 'fp16' ? 'fp16' : 'fp32', Number(values.threads));
 else if (cmd === 'convert-child' && positionals.length === 2) await convertChild(positionals[0], positionals[1]);
 else {
   console.error('usage: full-size-check.ts all|make|node|chromium [--dir D] [--order sorted|reverse|shuffled] [--weights F] [--threads N] [--mode url|range] [--out F.md]');
