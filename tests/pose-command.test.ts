@@ -39,6 +39,28 @@ describe('reloc3r pose', () => {
     expect(Object.keys(out.timingsMs as object)).toEqual(expect.arrayContaining(['encode1', 'encode2', 'decode', 'total']));
   });
 
+  it('--dtype fp16 converts the weights once into the cache and stays within 2e-3 of the golden poses', () => {
+    const cache = mkdtempSync(join(tmpdir(), 'r3-cache-'));
+    const run = () =>
+      spawnSync(process.execPath, ['bin/reloc3r.mjs', 'pose', img('view1.png'), img('view2.png'), '--model', smallModelDir, '--res', '224', '--dtype', 'fp16', '--json'], {
+        encoding: 'utf8',
+        env: { ...process.env, RELOC3R_CACHE: cache },
+      });
+    const first = run();
+    expect(first.status).toBe(0);
+    expect(first.stderr).toMatch(/fp16 copy written: 102 tensors/);
+    const out = JSON.parse(first.stdout) as { T_1from2: number[][]; dtype: string; weightDtypes: string[]; computeType: string };
+    expect(out).toMatchObject({ dtype: 'fp16', weightDtypes: ['F16'], computeType: 'float32' });
+    const golden = readNpy(join(smallModelDir, 'case-224', 'pose2_view2_head_2to1.npy')).data;
+    const err = maxDiff(out.T_1from2, golden);
+    expect(err).toBeLessThan(2e-3);
+    expect(err).toBeGreaterThan(0);
+    const second = run();
+    expect(second.status).toBe(0);
+    expect(second.stderr).not.toMatch(/fp16 copy written/);
+    expect(JSON.parse(second.stdout).T_1from2).toEqual(out.T_1from2);
+  });
+
   it('accepts a portrait and a landscape photo in one pair at 512', () => {
     const r = pose(img('view1.png'), img('view2_portrait.png'), '--model', smallModelDir, '--json');
     expect(r.status).toBe(0);
@@ -86,7 +108,7 @@ describe('reloc3r pose', () => {
   it('missing model, wrong --res, wrong --dtype, one image', () => {
     oneLineError(pose(img('view1.png'), img('view2.png'), '--model', '/nonexistent/model.safetensors'), /no such checkpoint/);
     oneLineError(pose(img('view1.png'), img('view2.png'), '--model', smallModelDir, '--res', '300'), /--res must be 224 or 512/);
-    oneLineError(pose(img('view1.png'), img('view2.png'), '--model', smallModelDir, '--dtype', 'int8'), /--dtype/);
+    oneLineError(pose(img('view1.png'), img('view2.png'), '--model', smallModelDir, '--dtype', 'int8'), /--dtype must be fp32 or fp16/);
     oneLineError(pose(img('view1.png'), '--model', smallModelDir), /expected two images/);
     oneLineError(pose(img('view1.png'), img('view2.png')), /--model is required/);
   });

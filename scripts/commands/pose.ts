@@ -1,6 +1,7 @@
 import { parseArgs } from 'node:util';
 import { headDisagreementDeg, summarizePose } from '../../src/geometry/pose-summary.ts';
 import { resolveCheckpointNode } from '../../src/model/checkpoint-source-node.ts';
+import { fp16CopyOf } from '../../src/model/fp16-copy-node.ts';
 import { decodeImageFile } from '../../src/model/image-decode-node.ts';
 import { loadModelNode } from '../../src/model/load-model-node.ts';
 import { preprocessImage, type PreprocessMode } from '../../src/model/preprocess.ts';
@@ -8,7 +9,7 @@ import { estimateRelativePose } from '../../src/model/relative-pose.ts';
 import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
 import { progressPrinter } from '../progress.ts';
 
-const usage = `reloc3r pose IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--dtype fp32] [--threads N] [--json]
+const usage = `reloc3r pose IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--dtype fp32|fp16] [--threads N] [--json]
 
 Relative camera pose of IMG2 with respect to IMG1 (Reloc3r, onnxruntime-node, CPU).
 
@@ -17,7 +18,8 @@ Relative camera pose of IMG2 with respect to IMG1 (Reloc3r, onnxruntime-node, CP
              RELOC3R_BASE_URL or HF_ENDPOINT for a mirror). A config.json beside the weights gives the
              architecture; without one the official defaults are used.
   --res      preprocessing: 512 (default; long side 512, sides multiples of 16) or 224 (centre square)
-  --dtype    fp32 (default; the reference precision)
+  --dtype    fp32 (default; the reference precision) or fp16: the weights are converted once to a
+             half-size fp16 copy in the cache and upcast at load (the CPU computes in fp32 either way)
   --threads  onnxruntime intra-op threads (default: all cores)
   --json     print exactly one JSON object on stdout:
              {T_1from2, T_2from1 (4x4 row-major, translation as the network outputs it),
@@ -60,7 +62,8 @@ export const command: CliCommand = {
     if (positionals.length !== 2) throw new CliError('expected two images: reloc3r pose IMG1 IMG2 --model PATH', 2);
     if (!values.model) throw new CliError('--model is required (a model.safetensors path, a URL, or Reloc3r-512)', 2);
     const resolution = parseRes(values.res);
-    if (values.dtype !== 'fp32') throw new CliError(`--dtype must be fp32 on the CPU, got '${values.dtype}'`, 2);
+    if (values.dtype !== 'fp32' && values.dtype !== 'fp16') throw new CliError(`--dtype must be fp32 or fp16, got '${values.dtype}'`, 2);
+    const dtype = values.dtype;
     const numThreads = values.threads === undefined ? undefined : Number(values.threads);
     if (numThreads !== undefined && !(Number.isInteger(numThreads) && numThreads > 0)) {
       throw new CliError(`--threads must be a positive integer, got '${values.threads}'`, 2);
@@ -72,8 +75,11 @@ export const command: CliCommand = {
     const pre2 = preprocessImage(img2, resolution);
     const tPre = performance.now();
 
-    const source = await resolveCheckpointNode(values.model, { onProgress: progressPrinter() });
-    if (source.notice) log(source.notice);
+    const resolved = await resolveCheckpointNode(values.model, { onProgress: progressPrinter() });
+    if (resolved.notice) log(resolved.notice);
+    const source = dtype === 'fp16'
+      ? await fp16CopyOf(resolved, { onProgress: (p) => p.tensor === null && log(`fp16 copy written: ${p.tensorsDone} tensors, ${(p.bytesWritten / 1e6).toFixed(1)} MB`) })
+      : resolved;
     const loaded = await loadModelNode(source, { numThreads });
     try {
       const result = await estimateRelativePose(loaded.model, pre1, pre2);
@@ -87,7 +93,9 @@ export const command: CliCommand = {
           model: source.label,
           config: loaded.configFrom,
           resolution,
-          dtype: 'fp32',
+          dtype,
+          weightDtypes: loaded.model.info.weightDtypes,
+          computeType: loaded.model.info.computeType,
           backend: `${loaded.model.info.runtime}/${loaded.model.info.backend}`,
           timingsMs: {
             preprocess: tPre - tStart,
@@ -105,7 +113,7 @@ export const command: CliCommand = {
             `  rotation     ${s.rotationDeg.toFixed(2)} deg about axis ${fmtVec(s.axis)}`,
             `  translation  direction ${fmtVec(s.translationDirection)} (scale unknown: the network predicts a direction)`,
             `  heads agree  within ${d.rotationDeg.toFixed(2)} deg rotation, ${d.translationDeg.toFixed(2)} deg translation (T_1from2 vs inv(T_2from1))`,
-            `  inputs       ${result.inputShape1.join('x')} and ${result.inputShape2.join('x')} (HxW), ${resolution} mode, fp32, ${loaded.model.info.runtime} ${loaded.model.info.backend}`,
+            `  inputs       ${result.inputShape1.join('x')} and ${result.inputShape2.join('x')} (HxW), ${resolution} mode, ${dtype} weights (${loaded.model.info.computeType} compute), ${loaded.model.info.runtime} ${loaded.model.info.backend}`,
             `  time         encode ${(result.timingsMs.encode1 + result.timingsMs.encode2).toFixed(0)} ms, decode ${result.timingsMs.decode.toFixed(0)} ms`,
           ].join('\n') + '\n',
         );
