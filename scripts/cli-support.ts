@@ -1,4 +1,6 @@
-/** Shared plumbing for CLI commands: a command shape, a user-facing error type, stderr logging. */
+/** Shared plumbing for CLI commands: a command shape, a user-facing error type, argument parsing, stderr logging. */
+
+import { parseArgs, type ParseArgsConfig } from 'node:util';
 
 export interface CliCommand {
   /** Name typed after `reloc3r`. */
@@ -16,6 +18,27 @@ export class CliError extends Error {
   constructor(message: string, readonly exitCode = 1) {
     super(message);
     this.name = 'CliError';
+  }
+}
+
+/**
+ * `node:util` parseArgs over a command's argv; a parse error (unknown option, missing value, stray positional)
+ * becomes a CliError with exit code 2 whose message is parseArgs' own plus `(see reloc3r NAME --help)`.
+ * `hint: false` leaves out that suffix; `oneLine: true` joins parseArgs' multi-line messages (e.g. "argument is
+ * ambiguous") into one line.
+ */
+export function parseCommandArgs<const T extends Omit<ParseArgsConfig, 'args'>>(
+  name: string,
+  argv: string[],
+  config: T,
+  { hint = true, oneLine = false }: { hint?: boolean; oneLine?: boolean } = {},
+): ReturnType<typeof parseArgs<T>> {
+  try {
+    return parseArgs<T>({ ...config, args: argv });
+  } catch (e) {
+    const raw = e instanceof Error ? e.message : String(e);
+    const message = oneLine ? raw.replace(/\s*\n\s*/g, ' ') : raw;
+    throw new CliError(hint ? `${message} (see reloc3r ${name} --help)` : message, 2);
   }
 }
 

@@ -1,9 +1,8 @@
 import { readFileSync } from 'node:fs';
-import { parseArgs } from 'node:util';
 import { isMat4Rows, translationOf, type Mat4Rows } from '../../src/geometry/mat4.ts';
 import { averageMotion, DEGENERATE_CONDITIONING } from '../../src/geometry/motion-averaging.ts';
 import { summarizePose } from '../../src/geometry/pose-summary.ts';
-import { CliError, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 
 const usage = `reloc3r average INPUT.json [--json]
 
@@ -62,12 +61,7 @@ export const command: CliCommand = {
   summary: 'motion averaging: query camToWorld from database poses + relative poses (JSON in)',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({ args: argv, options: { json: { type: 'boolean', default: false } }, allowPositionals: true, strict: true });
-    } catch (e) {
-      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r average --help)`, 2);
-    }
+    const parsed = parseCommandArgs('average', argv, { options: { json: { type: 'boolean', default: false } }, allowPositionals: true, strict: true });
     const { positionals, values } = parsed;
     if (positionals.length !== 1) throw new CliError('expected exactly one INPUT.json (see reloc3r average --help)', 2);
     const { dbCamToWorld, T_dbFromQuery } = readInput(positionals[0]);

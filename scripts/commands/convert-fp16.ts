@@ -1,6 +1,5 @@
-import { parseArgs } from 'node:util';
 import { convertFileToFp16 } from '../../src/model/convert-fp16-node.ts';
-import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 
 const usage = `reloc3r convert-fp16 IN OUT [--json]
 
@@ -19,12 +18,7 @@ export const command: CliCommand = {
   summary: 'write an fp16 copy of a checkpoint (streaming; half the size)',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({ args: argv, allowPositionals: true, options: { json: { type: 'boolean', default: false } } });
-    } catch (e) {
-      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r convert-fp16 --help)`, 2);
-    }
+    const parsed = parseCommandArgs('convert-fp16', argv, { allowPositionals: true, options: { json: { type: 'boolean', default: false } } });
     const [input, output, ...extra] = parsed.positionals;
     if (!input || !output || extra.length > 0) throw new CliError('expected: reloc3r convert-fp16 IN.safetensors OUT.safetensors', 2);
     const t0 = performance.now();

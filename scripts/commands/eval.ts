@@ -1,5 +1,4 @@
 import { writeFile } from 'node:fs/promises';
-import { parseArgs } from 'node:util';
 import { localizationCsv, relposeCsv } from '../../src/eval/csv.ts';
 import { EvalDataError, type EvalDataset } from '../../src/eval/dataset.ts';
 import { evaluateLocalization, summarizeLocalization, checkKeyframes } from '../../src/eval/localize.ts';
@@ -8,7 +7,7 @@ import { oraclePoseSource, type PoseSource } from '../../src/eval/pose-source.ts
 import { evaluateRelativePoses, scoredErrors, summarizeRelativePoses, CLAMP_NOTE } from '../../src/eval/relpose.ts';
 import { localizationReport, relposeReport, type ReportHeader } from '../../src/eval/report-text.ts';
 import type { PreprocessMode } from '../../src/model/preprocess.ts';
-import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import { loadEvalData } from '../eval/load-dataset.ts';
 import { loadNetworkPoseSource, type PreprocessKind } from '../eval/network-source.ts';
 
@@ -98,31 +97,25 @@ export const command: CliCommand = {
   summary: 'evaluate relative pose (AUC@5/10/20) or keyframe localization on a posed data set',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({
-        args: argv,
-        allowPositionals: false,
-        strict: true,
-        options: {
-          data: { type: 'string' },
-          model: { type: 'string' },
-          oracle: { type: 'boolean', default: false },
-          res: { type: 'string', default: '512' },
-          preprocess: { type: 'string', default: 'wild' },
-          localize: { type: 'boolean', default: false },
-          keyframes: { type: 'string' },
-          'max-pairs': { type: 'string' },
-          threads: { type: 'string' },
-          seed: { type: 'string' },
-          csv: { type: 'string' },
-          plot: { type: 'string' },
-          json: { type: 'boolean', default: false },
-        },
-      });
-    } catch (e) {
-      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r eval --help)`, 2);
-    }
+    const parsed = parseCommandArgs('eval', argv, {
+      allowPositionals: false,
+      strict: true,
+      options: {
+        data: { type: 'string' },
+        model: { type: 'string' },
+        oracle: { type: 'boolean', default: false },
+        res: { type: 'string', default: '512' },
+        preprocess: { type: 'string', default: 'wild' },
+        localize: { type: 'boolean', default: false },
+        keyframes: { type: 'string' },
+        'max-pairs': { type: 'string' },
+        threads: { type: 'string' },
+        seed: { type: 'string' },
+        csv: { type: 'string' },
+        plot: { type: 'string' },
+        json: { type: 'boolean', default: false },
+      },
+    });
     const v = parsed.values;
     if (!v.data) throw new CliError('--data DIR is required (see reloc3r eval --help)', 2);
     if (v.oracle === (v.model !== undefined)) throw new CliError('give exactly one pose source: --model PATH_OR_URL or --oracle', 2);

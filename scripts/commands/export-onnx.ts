@@ -1,8 +1,7 @@
-import { parseArgs } from 'node:util';
 import { resolveCheckpointNode } from '../../src/model/checkpoint-source-node.ts';
 import { DEFAULT_RELOC3R_CONFIG, parseReloc3rConfig } from '../../src/model/config.ts';
 import { exportOnnxNode } from '../../src/model/export-onnx-node.ts';
-import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import { progressPrinter } from '../progress.ts';
 
 const usage = `reloc3r export-onnx --model PATH_OR_URL --out DIR [--dtype fp32|fp16] [--compute fp32|fp16]
@@ -34,23 +33,17 @@ export const command: CliCommand = {
   summary: 'write encoder.onnx + decoder.onnx + one .onnx.data for native runtimes',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({
-        args: argv,
-        options: {
-          model: { type: 'string' },
-          out: { type: 'string' },
-          dtype: { type: 'string', default: 'fp32' },
-          compute: { type: 'string' },
-          rope: { type: 'string', default: 'in-graph' },
-          attention: { type: 'string', default: 'plain' },
-          json: { type: 'boolean', default: false },
-        },
-      });
-    } catch (e) {
-      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r export-onnx --help)`, 2);
-    }
+    const parsed = parseCommandArgs('export-onnx', argv, {
+      options: {
+        model: { type: 'string' },
+        out: { type: 'string' },
+        dtype: { type: 'string', default: 'fp32' },
+        compute: { type: 'string' },
+        rope: { type: 'string', default: 'in-graph' },
+        attention: { type: 'string', default: 'plain' },
+        json: { type: 'boolean', default: false },
+      },
+    });
     const v = parsed.values;
     if (!v.model) throw new CliError('missing --model (a checkpoint file, folder, URL or Reloc3r-224/Reloc3r-512)', 2);
     if (!v.out) throw new CliError('missing --out DIR', 2);

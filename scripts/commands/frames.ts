@@ -1,6 +1,5 @@
-import { parseArgs } from 'node:util';
 import { describeSampling, parseSamplingChoice, REFERENCE_SAMPLING, type SamplingChoice } from '../../src/model/frame-sampling.ts';
-import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import { openFrameInput, planFrameInput, type FramePlan } from '../video-frames-node.ts';
 
 const usage = `reloc3r frames FRAMES_DIR_OR_VIDEO [--frames N | --fps F] [--out DIR] [--json]
@@ -37,15 +36,10 @@ export const command: CliCommand = {
   summary: 'list (and extract) the frames localize uses from a folder of images or a video',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({
-        args: argv, allowPositionals: true,
-        options: { frames: { type: 'string' }, fps: { type: 'string' }, out: { type: 'string' }, json: { type: 'boolean' } },
-      });
-    } catch (error) {
-      throw new CliError(error instanceof Error ? error.message : String(error), 2);
-    }
+    const parsed = parseCommandArgs('frames', argv, {
+      allowPositionals: true,
+      options: { frames: { type: 'string' }, fps: { type: 'string' }, out: { type: 'string' }, json: { type: 'boolean' } },
+    }, { hint: false });
     const { values, positionals } = parsed;
     if (positionals.length !== 1) throw new CliError('give exactly one FRAMES_DIR_OR_VIDEO (see reloc3r frames --help)', 2);
     const choice = sampling(values);

@@ -1,6 +1,5 @@
 import { mkdir, writeFile } from 'node:fs/promises';
 import { basename, extname, join } from 'node:path';
-import { parseArgs } from 'node:util';
 import { writeColmapText, type ColmapPinholeCamera } from '../../src/geometry/formats/colmap.ts';
 import { writePosesJson } from '../../src/geometry/formats/poses-json.ts';
 import { writeTum } from '../../src/geometry/formats/tum.ts';
@@ -19,7 +18,7 @@ import {
   type LocalizeProgress,
 } from '../../src/model/localize.ts';
 import { preprocessImage, type PreprocessMode } from '../../src/model/preprocess.ts';
-import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import { progressPrinter } from '../progress.ts';
 import { openFrameInput, type FrameInput } from '../video-frames-node.ts';
 
@@ -201,32 +200,25 @@ export const command: CliCommand = {
   summary: 'camera pose of every video frame / image against two keyframes (streaming, keyframe token cache)',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({
-        args: argv,
-        allowPositionals: true,
-        options: {
-          model: { type: 'string' },
-          res: { type: 'string', default: '512' },
-          keyframes: { type: 'string', default: 'first,last' },
-          seq: { type: 'boolean', default: false },
-          baseline: { type: 'string' },
-          frames: { type: 'string' },
-          fps: { type: 'string' },
-          json: { type: 'boolean', default: false },
-          tum: { type: 'string' },
-          colmap: { type: 'string' },
-          'poses-json': { type: 'string' },
-          'frames-out': { type: 'string' },
-          threads: { type: 'string' },
-          quiet: { type: 'boolean', default: false },
-        },
-      });
-    } catch (e) {
-      const message = (e instanceof Error ? e.message : String(e)).replace(/\s*\n\s*/g, ' ');
-      throw new CliError(`${message} (see reloc3r localize --help)`, 2);
-    }
+    const parsed = parseCommandArgs('localize', argv, {
+      allowPositionals: true,
+      options: {
+        model: { type: 'string' },
+        res: { type: 'string', default: '512' },
+        keyframes: { type: 'string', default: 'first,last' },
+        seq: { type: 'boolean', default: false },
+        baseline: { type: 'string' },
+        frames: { type: 'string' },
+        fps: { type: 'string' },
+        json: { type: 'boolean', default: false },
+        tum: { type: 'string' },
+        colmap: { type: 'string' },
+        'poses-json': { type: 'string' },
+        'frames-out': { type: 'string' },
+        threads: { type: 'string' },
+        quiet: { type: 'boolean', default: false },
+      },
+    }, { oneLine: true });
     const { values, positionals } = parsed;
     if (positionals.length !== 1) throw new CliError('expected one FRAMES_DIR_OR_VIDEO: reloc3r localize FRAMES --model PATH', 2);
     if (!values.model) throw new CliError('--model is required (a model.safetensors path, a URL, or Reloc3r-512)', 2);

@@ -1,4 +1,3 @@
-import { parseArgs } from 'node:util';
 import { headDisagreementDeg, summarizePose } from '../../src/geometry/pose-summary.ts';
 import { resolveCheckpointNode } from '../../src/model/checkpoint-source-node.ts';
 import { fp16CopyOf } from '../../src/model/fp16-copy-node.ts';
@@ -6,7 +5,7 @@ import { decodeImageFile } from '../../src/model/image-decode-node.ts';
 import { loadModelNode } from '../../src/model/load-model-node.ts';
 import { preprocessImage, type PreprocessMode } from '../../src/model/preprocess.ts';
 import { estimateRelativePose } from '../../src/model/relative-pose.ts';
-import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import { progressPrinter } from '../progress.ts';
 
 const usage = `reloc3r pose IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--dtype fp32|fp16] [--threads N] [--json]
@@ -42,22 +41,16 @@ export const command: CliCommand = {
   summary: 'relative pose of two images (T_1from2, T_2from1)',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({
-        args: argv,
-        allowPositionals: true,
-        options: {
-          model: { type: 'string' },
-          res: { type: 'string', default: '512' },
-          dtype: { type: 'string', default: 'fp32' },
-          threads: { type: 'string' },
-          json: { type: 'boolean', default: false },
-        },
-      });
-    } catch (e) {
-      throw new CliError(`${e instanceof Error ? e.message : String(e)} (see reloc3r pose --help)`, 2);
-    }
+    const parsed = parseCommandArgs('pose', argv, {
+      allowPositionals: true,
+      options: {
+        model: { type: 'string' },
+        res: { type: 'string', default: '512' },
+        dtype: { type: 'string', default: 'fp32' },
+        threads: { type: 'string' },
+        json: { type: 'boolean', default: false },
+      },
+    });
     const { values, positionals } = parsed;
     if (positionals.length !== 2) throw new CliError('expected two images: reloc3r pose IMG1 IMG2 --model PATH', 2);
     if (!values.model) throw new CliError('--model is required (a model.safetensors path, a URL, or Reloc3r-512)', 2);

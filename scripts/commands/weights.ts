@@ -1,9 +1,8 @@
-import { parseArgs } from 'node:util';
 import { NodeWeightsCache } from '../../src/model/weights/cache-node.ts';
 import { isModelId, MODEL_IDS, modelBaseUrl, modelSourceFromEnv, type ModelId } from '../../src/model/weights/catalog.ts';
 import { ensureModel, loadCachedModel } from '../../src/model/weights/ensure-model.ts';
 import { WeightsError } from '../../src/model/weights/errors.ts';
-import { CliError, log, writeJson, type CliCommand } from '../cli-support.ts';
+import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import { progressPrinter } from '../progress.ts';
 
 const usage = `reloc3r weights list [--json]
@@ -37,12 +36,7 @@ export const command: CliCommand = {
   summary: 'list, download, locate or remove the cached official checkpoints',
   usage,
   async run(argv) {
-    let parsed;
-    try {
-      parsed = parseArgs({ args: argv, allowPositionals: true, options: { json: { type: 'boolean' }, force: { type: 'boolean' } } });
-    } catch (e) {
-      throw new CliError(e instanceof Error ? e.message : String(e), 2);
-    }
+    const parsed = parseCommandArgs('weights', argv, { allowPositionals: true, options: { json: { type: 'boolean' }, force: { type: 'boolean' } } }, { hint: false });
     const { positionals, values } = parsed;
     const cache = new NodeWeightsCache();
     const action = positionals[0];
