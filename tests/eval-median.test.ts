@@ -25,4 +25,11 @@ describe('seededRandom', () => {
     expect(Math.max(...xs)).toBeLessThan(1);
     expect(xs.reduce((s, x) => s + x, 0) / xs.length).toBeCloseTo(0.5, 1);
   });
+
+  it('is mulberry32: the sequences seeded tests rely on (values from an independent Python mulberry32)', () => {
+    const one = seededRandom(1);
+    expect([one(), one(), one()]).toEqual([0.6270739405881613, 0.002735721180215478, 0.5274470399599522]);
+    const seven = seededRandom(7);
+    expect([seven(), seven(), seven()]).toEqual([0.011704753153026104, 0.06195825757458806, 0.97690763277933]);
+  });
 });

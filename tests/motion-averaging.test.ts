@@ -7,9 +7,10 @@ import {
   DEGENERATE_CONDITIONING,
   triangulateCameraCentre,
 } from '../src/geometry/motion-averaging.ts';
+import { seededRandom } from '../src/eval/seeded-random.ts';
 import { matrixFromQuat } from '../src/geometry/quaternion.ts';
 import { motionCases, rotationAveragingGolden, triangulationGolden } from './support/golden-json.ts';
-import { camToWorldOf, loadGt, rng } from './support/real-gt.ts';
+import { camToWorldOf, loadGt } from './support/real-gt.ts';
 
 const dist = (a: number[], b: number[]): number => Math.hypot(a[0] - b[0], a[1] - b[1], a[2] - b[2]);
 
@@ -75,7 +76,7 @@ function relativeWithRandomScale(dbC2W: Mat4Rows, qC2W: Mat4Rows, random: () => 
 function recoverAll(set: string, plans: { query: number; db: number[] }[], seed: number): { worst: number; flagged: number } {
   const gt = loadGt(set);
   const c2w = gt.views.map(camToWorldOf);
-  const random = rng(seed);
+  const random = seededRandom(seed);
   let worst = 0;
   let flagged = 0;
   for (const { query, db } of plans) {

@@ -1,17 +1,6 @@
 import { describe, expect, it } from 'vitest';
+import { seededRandom } from '../src/eval/seeded-random.ts';
 import { solveLeastSquares, svd3, svdJacobi } from '../src/geometry/svd3.ts';
-
-/** Deterministic pseudo-random numbers (mulberry32), so failures reproduce. */
-function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 const matmulT = (U: number[][], S: number[], V: number[][]): number[][] =>
   U.map((urow) => V.map((vrow) => urow.reduce((s, u, k) => s + u * S[k] * vrow[k], 0)));
@@ -30,7 +19,7 @@ function orthonormalityError(Q: number[][]): number {
 
 describe('svd3 / svdJacobi (one-sided Jacobi)', () => {
   it('reconstructs random 3x3 matrices with orthogonal U, V and descending S', () => {
-    const r = rng(1);
+    const r = seededRandom(1);
     for (let trial = 0; trial < 200; trial++) {
       const A = [0, 1, 2].map(() => [0, 1, 2].map(() => 4 * r() - 2));
       const { U, S, V } = svd3(A);
@@ -53,7 +42,7 @@ describe('svd3 / svdJacobi (one-sided Jacobi)', () => {
 
   it('keeps tiny singular values accurate (relative), unlike an eigen-decomposition of AᵀA', () => {
     // A = diag(1, 1e-9, 1e-13) rotated on both sides: AᵀA would lose the small values entirely.
-    const r = rng(7);
+    const r = seededRandom(7);
     const randRot = (): number[][] => {
       const { U } = svd3([0, 1, 2].map(() => [0, 1, 2].map(() => r() - 0.5)));
       return U;
@@ -77,7 +66,7 @@ describe('svd3 / svdJacobi (one-sided Jacobi)', () => {
   });
 
   it('handles tall m x 3 matrices (thin SVD)', () => {
-    const r = rng(3);
+    const r = seededRandom(3);
     const A = Array.from({ length: 12 }, () => [r() - 0.5, r() - 0.5, r() - 0.5]);
     const { U, S, V } = svdJacobi(A);
     expect(U.length).toBe(12);

@@ -1,18 +1,7 @@
 import { spawnSync } from 'node:child_process';
 import { describe, expect, it } from 'vitest';
+import { seededRandom } from '../src/eval/seeded-random.ts';
 import { swscaleColourFor, yuvToRgba, type YuvImage, type YuvMatrix } from '../src/model/yuv-to-rgb.ts';
-
-/** Small deterministic PRNG (mulberry32) for random planes. */
-function random(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
 
 const bytes = (n: number, next: () => number): Uint8Array => Uint8Array.from({ length: n }, () => Math.floor(next() * 256));
 
@@ -27,7 +16,7 @@ function ffmpegRgb(raw: Uint8Array, pixFmt: string, width: number, height: numbe
 }
 
 function planar(width: number, height: number, sx: 0 | 1, sy: 0 | 1, seed: number): { raw: Uint8Array; image: YuvImage } {
-  const next = random(seed);
+  const next = seededRandom(seed);
   const cw = width >> sx;
   const ch = height >> sy;
   const raw = bytes(width * height + 2 * cw * ch, next);

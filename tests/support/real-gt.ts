@@ -22,18 +22,6 @@ export interface GtSet {
 
 export const loadGt = (set: string): GtSet => JSON.parse(readFileSync(join(dataDir, set, 'gt.json'), 'utf8')) as GtSet;
 
-/** Deterministic pseudo-random numbers in [0, 1) (mulberry32). */
-export function rng(seed: number): () => number {
-  let a = seed >>> 0;
-  return () => {
-    a = (a + 0x6d2b79f5) >>> 0;
-    let t = a;
-    t = Math.imul(t ^ (t >>> 15), t | 1);
-    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
-    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
-  };
-}
-
 /**
  * The nearest rotation to a 3x3 (polar factor by Newton iteration X <- (X + X^-T)/2), independent of the code
  * under test. Strecha's .camera files give R to 6 decimals (|RᵀR - I| ~ 1e-6), so comparisons at 1e-6 need the
