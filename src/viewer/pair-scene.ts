@@ -17,8 +17,9 @@
 import { BufferGeometry, Line, LineDashedMaterial, Vector3 } from 'three';
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import { CameraFrustum, type FrustumImage } from './camera-frustum.ts';
+import { checkFrustumScale, CoreScene, disposeLine } from './core-scene.ts';
 import { unitBaseline } from './unit-baseline.ts';
-import { ViewerCore, type ViewerInfo, type ViewerOptions } from './viewer-core.ts';
+import type { ViewerOptions } from './viewer-core.ts';
 
 export interface PairInput {
   /** Raw camera-2-to-camera-1 transform (OpenCV axes, row-major); its translation is normalised for display. */
@@ -43,16 +44,14 @@ const IDENTITY: Mat4Rows = [
   [0, 0, 0, 1],
 ];
 
-export class PairScene {
-  private readonly core: ViewerCore;
+export class PairScene extends CoreScene {
   private frustumScale: number;
   private cameras: [CameraFrustum, CameraFrustum] | null = null;
   private baseline: Line<BufferGeometry, LineDashedMaterial> | null = null;
-  private disposed = false;
 
   constructor(canvas: HTMLCanvasElement, options: PairSceneOptions = {}) {
+    super('PairScene', canvas, options);
     this.frustumScale = options.frustumScale ?? 0.3;
-    this.core = new ViewerCore(canvas, options);
   }
 
   setPair(pair: PairInput): void {
@@ -78,51 +77,20 @@ export class PairScene {
 
   setFrustumScale(scale: number): void {
     this.assertLive();
-    if (!(scale > 0 && Number.isFinite(scale))) throw new Error('frustum scale must be a positive number');
+    checkFrustumScale(scale);
     this.frustumScale = scale;
     for (const c of this.cameras ?? []) c.setScale(scale);
     this.core.requestRender();
   }
 
-  resetView(): void {
-    this.core.resetView();
-  }
-
-  requestRender(): void {
-    this.core.requestRender();
-  }
-
-  renderNow(): void {
-    this.core.renderNow();
-  }
-
-  resize(): void {
-    this.core.resize();
-  }
-
-  info(): ViewerInfo {
-    return this.core.info();
-  }
-
-  dispose(): void {
-    if (this.disposed) return;
-    this.disposed = true;
+  protected disposeContent(): void {
     this.clearPair();
-    this.core.dispose();
   }
 
   private clearPair(): void {
     for (const c of this.cameras ?? []) c.dispose();
     this.cameras = null;
-    if (this.baseline) {
-      this.baseline.removeFromParent();
-      this.baseline.geometry.dispose();
-      this.baseline.material.dispose();
-      this.baseline = null;
-    }
-  }
-
-  private assertLive(): void {
-    if (this.disposed) throw new Error('PairScene was disposed');
+    if (this.baseline) disposeLine(this.baseline);
+    this.baseline = null;
   }
 }

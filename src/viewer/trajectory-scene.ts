@@ -22,7 +22,8 @@
 import { BufferGeometry, Line, LineBasicMaterial, Raycaster, Vector2, Vector3, type Object3D } from 'three';
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import { CameraFrustum, DEFAULT_FRUSTUM_COLOR, type FrustumImage } from './camera-frustum.ts';
-import { ViewerCore, type ViewerInfo, type ViewerOptions } from './viewer-core.ts';
+import { checkFrustumScale, CoreScene, disposeLine } from './core-scene.ts';
+import type { ViewerOptions } from './viewer-core.ts';
 
 export interface TrajectoryFrame {
   /** 0-based frame index; the trajectory line follows increasing index. */
@@ -52,9 +53,8 @@ interface FrameRecord {
   isKeyframe: boolean;
 }
 
-export class TrajectoryScene {
+export class TrajectoryScene extends CoreScene {
   onSelect: ((index: number) => void) | null;
-  private readonly core: ViewerCore;
   private readonly frames = new Map<number, FrameRecord>();
   private readonly byPickTarget = new Map<Object3D, number>();
   private line: Line<BufferGeometry, LineBasicMaterial> | null = null;
@@ -63,12 +63,11 @@ export class TrajectoryScene {
   private autoFrame = true;
   private pressedAt: [number, number] | null = null;
   private readonly raycaster = new Raycaster();
-  private disposed = false;
 
   constructor(canvas: HTMLCanvasElement, options: TrajectorySceneOptions = {}) {
+    super('TrajectoryScene', canvas, options);
     this.frustumScale = options.frustumScale ?? 0.1;
     this.onSelect = options.onSelect ?? null;
-    this.core = new ViewerCore(canvas, options);
     this.core.onUserMove(() => {
       this.autoFrame = false;
     });
@@ -150,7 +149,7 @@ export class TrajectoryScene {
 
   setFrustumScale(scale: number): void {
     this.assertLive();
-    if (!(scale > 0 && Number.isFinite(scale))) throw new Error('frustum scale must be a positive number');
+    checkFrustumScale(scale);
     this.frustumScale = scale;
     for (const r of this.frames.values()) r.frustum.setScale(scale * (r.isKeyframe ? KEYFRAME_SIZE : 1));
     this.core.requestRender();
@@ -165,36 +164,17 @@ export class TrajectoryScene {
     this.core.resetView();
   }
 
-  resetView(): void {
+  override resetView(): void {
     this.autoFrame = true;
-    this.core.resetView();
+    super.resetView();
   }
 
-  requestRender(): void {
-    this.core.requestRender();
-  }
-
-  renderNow(): void {
-    this.core.renderNow();
-  }
-
-  resize(): void {
-    this.core.resize();
-  }
-
-  info(): ViewerInfo {
-    return this.core.info();
-  }
-
-  dispose(): void {
-    if (this.disposed) return;
+  protected disposeContent(): void {
     this.core.canvas.removeEventListener('pointerdown', this.onPointerDown);
     this.core.canvas.removeEventListener('click', this.onClick);
     for (const index of [...this.frames.keys()]) this.removeFrame(index);
     this.disposeLine();
-    this.disposed = true;
     this.onSelect = null;
-    this.core.dispose();
   }
 
   private removeFrame(index: number): void {
@@ -214,10 +194,7 @@ export class TrajectoryScene {
   }
 
   private disposeLine(): void {
-    if (!this.line) return;
-    this.line.removeFromParent();
-    this.line.geometry.dispose();
-    this.line.material.dispose();
+    if (this.line) disposeLine(this.line);
     this.line = null;
   }
 
@@ -234,8 +211,4 @@ export class TrajectoryScene {
     this.selectFrame(index);
     this.onSelect?.(index);
   };
-
-  private assertLive(): void {
-    if (this.disposed) throw new Error('TrajectoryScene was disposed');
-  }
 }
