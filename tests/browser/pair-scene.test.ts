@@ -1,4 +1,4 @@
-import { afterEach, beforeEach, describe, expect, it, vi, type MockInstance } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
 import { PairScene } from '../../src/viewer/pair-scene.ts';
 import {
@@ -6,10 +6,10 @@ import {
   distinctColours,
   findColour,
   frames,
-  mountCanvas,
   quadrantCanvas,
   readCanvas,
   type RGB,
+  sceneTestCanvases,
   solidImageData,
 } from './support/canvas-pixels.ts';
 
@@ -32,25 +32,10 @@ function yawPose(deg: number, t: [number, number, number]): Mat4Rows {
 // Camera 2 three units to the right and a little forward, turned 15 deg to the left; the viewer rescales to unit length.
 const T_1from2 = yawPose(-15, [3, 0, 0.9]);
 
-let errors: MockInstance[] = [];
-let canvases: HTMLCanvasElement[] = [];
-
-beforeEach(() => {
-  errors = [vi.spyOn(console, 'error'), vi.spyOn(console, 'warn')];
-});
-
-afterEach(() => {
-  for (const spy of errors) {
-    expect(spy.mock.calls).toEqual([]);
-    spy.mockRestore();
-  }
-  for (const c of canvases) c.remove();
-  canvases = [];
-});
+const mountCanvas = sceneTestCanvases();
 
 function setup(options: ConstructorParameters<typeof PairScene>[1] = {}): { scene: PairScene; canvas: HTMLCanvasElement } {
   const canvas = mountCanvas(320, 240);
-  canvases.push(canvas);
   const scene = new PairScene(canvas, { frustumScale: 0.5, ...options });
   scene.setPair({
     T_1from2,
@@ -99,7 +84,6 @@ describe('PairScene in WebGL (SwiftShader)', () => {
       element,
     };
     const canvas = mountCanvas(320, 240);
-    canvases.push(canvas);
     const scene = new PairScene(canvas, { frustumScale: 0.5 });
     for (const [name, image1] of Object.entries(sources)) {
       scene.setPair({ T_1from2, image1, image2: null });

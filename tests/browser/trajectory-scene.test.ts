@@ -1,8 +1,8 @@
-import { afterEach, beforeEach, describe, expect, it, vi, type MockInstance } from 'vitest';
+import { describe, expect, it } from 'vitest';
 import { userEvent } from 'vitest/browser';
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
 import { TrajectoryScene, type TrajectoryFrame } from '../../src/viewer/trajectory-scene.ts';
-import { findColour, frames, mountCanvas, readCanvas, type RGB, solidImageData } from './support/canvas-pixels.ts';
+import { findColour, frames, readCanvas, type RGB, sceneTestCanvases, solidImageData } from './support/canvas-pixels.ts';
 
 const RED: RGB = [0xff, 0x3b, 0x30]; // degenerate frames
 const ORANGE: RGB = [0xff, 0x9f, 0x1a]; // keyframes
@@ -35,27 +35,8 @@ async function tenFrames(options: { degenerate?: number | null } = {}): Promise<
   return out;
 }
 
-let errors: MockInstance[] = [];
-let canvases: HTMLCanvasElement[] = [];
-
-beforeEach(() => {
-  errors = [vi.spyOn(console, 'error'), vi.spyOn(console, 'warn')];
-});
-
-afterEach(() => {
-  for (const spy of errors) {
-    expect(spy.mock.calls).toEqual([]);
-    spy.mockRestore();
-  }
-  for (const c of canvases) c.remove();
-  canvases = [];
-});
-
-function canvas(): HTMLCanvasElement {
-  const c = mountCanvas(360, 270);
-  canvases.push(c);
-  return c;
-}
+const mountCanvas = sceneTestCanvases();
+const canvas = (): HTMLCanvasElement => mountCanvas(360, 270);
 
 describe('TrajectoryScene in WebGL (SwiftShader)', () => {
   it('a real click at a frustum selects that frame and calls onSelect; a click on empty space does not', async () => {

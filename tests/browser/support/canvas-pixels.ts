@@ -1,4 +1,5 @@
 /** Pixel helpers for the viewer's browser tests (WebGL via SwiftShader in headless Chromium). */
+import { afterEach, beforeEach, expect, vi, type MockInstance } from 'vitest';
 
 export type RGB = readonly [number, number, number];
 
@@ -17,6 +18,31 @@ export function mountCanvas(width = 320, height = 240): HTMLCanvasElement {
   canvas.style.display = 'block';
   document.body.appendChild(canvas);
   return canvas;
+}
+
+/**
+ * Registers this file's beforeEach/afterEach for scene tests: console.error and console.warn must stay silent
+ * during each test, and every canvas made by the returned mount (mountCanvas's arguments) is removed after it.
+ */
+export function sceneTestCanvases(): (width?: number, height?: number) => HTMLCanvasElement {
+  let errors: MockInstance[] = [];
+  let canvases: HTMLCanvasElement[] = [];
+  beforeEach(() => {
+    errors = [vi.spyOn(console, 'error'), vi.spyOn(console, 'warn')];
+  });
+  afterEach(() => {
+    for (const spy of errors) {
+      expect(spy.mock.calls).toEqual([]);
+      spy.mockRestore();
+    }
+    for (const c of canvases) c.remove();
+    canvases = [];
+  });
+  return (width, height) => {
+    const canvas = mountCanvas(width, height);
+    canvases.push(canvas);
+    return canvas;
+  };
 }
 
 /** Read the drawing buffer of a canvas the viewer owns (call right after renderNow(), in the same task). */
