@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { readColmapText, writeColmapText, type ColmapImage } from '../src/geometry/formats/colmap.ts';
+import { NOMINAL_FOV_DEG, nominalPinholeModel, readColmapText, writeColmapText, type ColmapImage } from '../src/geometry/formats/colmap.ts';
 import { maxAbsDiff } from '../src/geometry/mat4.ts';
 import { camToWorldOf, loadGt } from './support/real-gt.ts';
 
@@ -68,6 +68,35 @@ describe('COLMAP text export', () => {
       expect(maxAbsDiff(im.camToWorld, images[i].camToWorld)).toBeLessThan(1e-12);
       expect(maxAbsDiff(im.worldToCam, gt.views[i].T_cw)).toBeLessThan(1e-5);
     });
+  });
+});
+
+describe('nominalPinholeModel', () => {
+  it('one PINHOLE camera per image size, 60 degrees on the long side, centred principal point; images 1..n', () => {
+    expect(NOMINAL_FOV_DEG).toBe(60);
+    const frames = [
+      { name: 'a.png', width: 1296, height: 720, camToWorld: images[0].camToWorld },
+      { name: 'b.png', width: 480, height: 640, camToWorld: images[1].camToWorld },
+      { name: 'c.png', width: 1296, height: 720, camToWorld: images[2].camToWorld },
+    ];
+    const model = nominalPinholeModel(frames);
+    // f = (long side / 2) / tan(30 deg) = (long side / 2) * sqrt(3)
+    const f1 = 648 * Math.sqrt(3);
+    const f2 = 320 * Math.sqrt(3);
+    expect(model.cameras.map(({ id, width, height, cx, cy }) => [id, width, height, cx, cy])).toEqual([
+      [1, 1296, 720, 648, 360],
+      [2, 480, 640, 240, 320],
+    ]);
+    expect(model.cameras[0].fx).toBeCloseTo(f1, 9);
+    expect(model.cameras[1].fx).toBeCloseTo(f2, 9);
+    model.cameras.forEach((c) => expect(c.fy).toBe(c.fx));
+    expect(model.images.map(({ id, cameraId, name }) => [id, cameraId, name])).toEqual([
+      [1, 1, 'a.png'],
+      [2, 2, 'b.png'],
+      [3, 1, 'c.png'],
+    ]);
+    model.images.forEach((im, i) => expect(im.camToWorld).toBe(frames[i].camToWorld));
+    expect(nominalPinholeModel([])).toEqual({ cameras: [], images: [] });
   });
 });
 

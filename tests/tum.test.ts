@@ -1,7 +1,7 @@
 import { readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
-import { readTum, writeTum } from '../src/geometry/formats/tum.ts';
+import { imageTimestamp, readTum, writeTum } from '../src/geometry/formats/tum.ts';
 import { maxAbsDiff } from '../src/geometry/mat4.ts';
 import { dataDir } from './support/paths.ts';
 import { camToWorldOf, loadGt } from './support/real-gt.ts';
@@ -89,6 +89,17 @@ describe('TUM export of the TUM GT poses equals groundtruth.txt at those timesta
     const v = flipped.split('\n')[5].split(' ').map(Number);
     const ref = groundtruthAt(rows, v[0]);
     expect(Math.max(...ref.pos.map((p, k) => Math.abs(p - v[1 + k])))).toBeGreaterThan(0.5);
+  });
+});
+
+describe('imageTimestamp', () => {
+  it('a numeric file-name stem verbatim (every digit kept), else the position', () => {
+    expect(imageTimestamp('1341847980.722988.png', 3)).toBe('1341847980.722988');
+    expect(imageTimestamp('000123.jpg', 0)).toBe('000123');
+    expect(imageTimestamp('1341847980.722988', 2)).toBe('1341847980');
+    expect(imageTimestamp('IMG_0001.JPG', 7)).toBe(7);
+    expect(imageTimestamp('1.2.3.png', 4)).toBe(4);
+    expect(imageTimestamp('.png', 5)).toBe(5);
   });
 });
 

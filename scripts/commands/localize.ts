@@ -1,8 +1,8 @@
 import { mkdir, writeFile } from 'node:fs/promises';
-import { basename, extname, join } from 'node:path';
-import { writeColmapText, type ColmapPinholeCamera } from '../../src/geometry/formats/colmap.ts';
+import { join } from 'node:path';
+import { NOMINAL_FOV_DEG, nominalPinholeModel, writeColmapText } from '../../src/geometry/formats/colmap.ts';
 import { writePosesJson } from '../../src/geometry/formats/poses-json.ts';
-import { writeTum } from '../../src/geometry/formats/tum.ts';
+import { imageTimestamp, writeTum } from '../../src/geometry/formats/tum.ts';
 import { translationOf } from '../../src/geometry/mat4.ts';
 import { summarizePose } from '../../src/geometry/pose-summary.ts';
 import { resolveCheckpointNode } from '../../src/model/checkpoint-source-node.ts';
@@ -21,9 +21,6 @@ import { preprocessImage, type PreprocessMode } from '../../src/model/preprocess
 import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import { progressPrinter } from '../progress.ts';
 import { openFrameInput, type FrameInput } from '../video-frames-node.ts';
-
-/** COLMAP needs intrinsics, which Reloc3r does not estimate: a nominal 60 degree field of view on the long side. */
-const NOMINAL_FOV_DEG = 60;
 
 const usage = `reloc3r localize FRAMES_DIR_OR_VIDEO --model PATH_OR_URL [--res 224|512] [--keyframes first,last|I,J]
         [--seq] [--baseline METRES] [--frames N | --fps F] [--json] [--tum PATH] [--colmap DIR]
@@ -100,8 +97,7 @@ function timestampOf(input: FrameInput, i: number): number | string {
     const fps = input.video?.fps ?? Number.NaN;
     return fps > 0 ? f.sourceIndex / fps : f.sourceIndex;
   }
-  const stem = basename(f.name, extname(f.name));
-  return /^\d+(\.\d+)?$/.test(stem) ? stem : i;
+  return imageTimestamp(f.name, i);
 }
 
 const fmtMs = (ms: number): string => (ms >= 10_000 ? `${(ms / 1000).toFixed(0)} s` : ms >= 1000 ? `${(ms / 1000).toFixed(1)} s` : `${ms.toFixed(0)} ms`);
@@ -152,23 +148,13 @@ async function writeExports(exports: Exports, input: FrameInput, frames: Localiz
     await writeFile(exports.posesJson, text);
   }
   if (exports.colmap) {
-    const cameras: ColmapPinholeCamera[] = [];
-    const cameraOf = new Map<string, number>();
-    const images = frames.map((f, k) => {
-      const [w, h] = sizes.get(f.index) ?? [0, 0];
-      const key = `${w}x${h}`;
-      let id = cameraOf.get(key);
-      if (id === undefined) {
-        id = cameras.length + 1;
-        const focal = Math.max(w, h) / 2 / Math.tan((NOMINAL_FOV_DEG / 2) * (Math.PI / 180));
-        cameras.push({ id, width: w, height: h, fx: focal, fy: focal, cx: w / 2, cy: h / 2 });
-        cameraOf.set(key, id);
-      }
-      return { id: k + 1, cameraId: id, name: f.name, camToWorld: f.camToWorld };
-    });
+    const model = nominalPinholeModel(frames.map((f) => {
+      const [width, height] = sizes.get(f.index) ?? [0, 0];
+      return { name: f.name, width, height, camToWorld: f.camToWorld };
+    }));
     let text;
     try {
-      text = writeColmapText({ cameras, images });
+      text = writeColmapText(model);
     } catch (e) {
       throw new CliError(`--colmap: ${e instanceof Error ? e.message : String(e)}`);
     }

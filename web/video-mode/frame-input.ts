@@ -10,6 +10,7 @@
  * Video decoding happens here on the page because that is where both decode paths exist (WebCodecs and the
  * <video> fallback); the worker receives pixels, never a video.
  */
+import { imageTimestamp } from '../../src/geometry/formats/tum.ts';
 import { sampleVideoFrameIndices, videoFrameName, type SamplingChoice } from '../../src/model/frame-sampling.ts';
 import { FrameInputError } from '../video/frame-input-error.ts';
 import { chooseFrameSource, type IgnoredFile } from '../video/image-set.ts';
@@ -80,11 +81,8 @@ export function sampledIndices(selection: OpenedSelection, form: SamplingForm): 
   return sampleVideoFrameIndices(v.frameCount, v.fps, samplingChoice(form));
 }
 
-/** TUM-style timestamp of an image: its numeric file name as written, else its position. */
-export function imageTimestamp(name: string, position: number): number | string {
-  const stem = name.replace(/\.[^.]*$/, '');
-  return /^\d+(\.\d+)?$/.test(stem) ? stem : position;
-}
+/** TUM-style timestamp of an image: its numeric file name as written, else its position (shared with the CLI). */
+export { imageTimestamp };
 
 /**
  * The sampled frames with previews, in order. Video frames are decoded here (each closed right after its preview

@@ -10,14 +10,14 @@
  *   the long side, as the CLI writes them): Reloc3r does not estimate them.
  * Frames without a result (a cancelled run) are left out of every export.
  */
-import { writeColmapText, type ColmapPinholeCamera, type ColmapText } from '../../src/geometry/formats/colmap.ts';
+import { nominalPinholeModel, writeColmapText, type ColmapText } from '../../src/geometry/formats/colmap.ts';
 import { writePosesJson } from '../../src/geometry/formats/poses-json.ts';
 import { writeTum } from '../../src/geometry/formats/tum.ts';
 import type { LocalizedFrameData } from '../worker/protocol.ts';
 import type { FrameItem, RunSetup } from './state.ts';
 
 /** As `reloc3r localize --colmap`: a nominal field of view on the long side. */
-export const NOMINAL_FOV_DEG = 60;
+export { NOMINAL_FOV_DEG } from '../../src/geometry/formats/colmap.ts';
 
 export interface ExportRow {
   frame: FrameItem;
@@ -94,21 +94,8 @@ export function colmapName(name: string): string {
 }
 
 export function trajectoryColmap(rows: ExportRow[]): ColmapText {
-  const cameras: ColmapPinholeCamera[] = [];
-  const cameraOf = new Map<string, number>();
-  const images = rows.map(({ frame, result }, k) => {
-    const { width: w, height: h } = frame;
-    const key = `${w}x${h}`;
-    let id = cameraOf.get(key);
-    if (id === undefined) {
-      id = cameras.length + 1;
-      const focal = Math.max(w, h) / 2 / Math.tan((NOMINAL_FOV_DEG / 2) * (Math.PI / 180));
-      cameras.push({ id, width: w, height: h, fx: focal, fy: focal, cx: w / 2, cy: h / 2 });
-      cameraOf.set(key, id);
-    }
-    return { id: k + 1, cameraId: id, name: colmapName(frame.name), camToWorld: result.camToWorld };
-  });
-  return writeColmapText({ cameras, images });
+  const frames = rows.map(({ frame, result }) => ({ name: colmapName(frame.name), width: frame.width, height: frame.height, camToWorld: result.camToWorld }));
+  return writeColmapText(nominalPinholeModel(frames));
 }
 
 /** A file-name stem from the source name. */

@@ -6,8 +6,9 @@
  * back and also returns the stored worldToCam. OpenCV camera axes, as COLMAP uses.
  *
  * Intrinsics are not something this project estimates: the writer takes them from the caller (a PINHOLE
- * camera, e.g. an assumed focal length for a phone video) and writes them as given. points3D.txt is written
- * empty (a valid model with no points), and each image's second line (its 2D points) is empty.
+ * camera, e.g. an assumed focal length for a phone video) and writes them as given; nominalPinholeModel() makes
+ * the nominal ones that `reloc3r localize --colmap` and the web app's COLMAP export both use. points3D.txt is
+ * written empty (a valid model with no points), and each image's second line (its 2D points) is empty.
  */
 import { invertRigid, rigidFromRt, rotationOf, translationOf, type Mat4Rows } from '../mat4.ts';
 import { matrixFromQuat, quatFromMatrix } from '../quaternion.ts';
@@ -55,6 +56,39 @@ export interface ColmapReadImage extends ColmapImage {
 export interface ColmapModel {
   cameras: ColmapCamera[];
   images: ColmapReadImage[];
+}
+
+/** The nominal field of view, in degrees on the image's long side, of nominalPinholeModel's cameras. */
+export const NOMINAL_FOV_DEG = 60;
+
+export interface NominalFrame {
+  name: string;
+  /** Image size in pixels. */
+  width: number;
+  height: number;
+  camToWorld: Mat4Rows;
+}
+
+/**
+ * Frames -> a model for writeColmapText with nominal intrinsics: one PINHOLE camera per distinct image size (ids
+ * from 1 in order of first use), focal length from NOMINAL_FOV_DEG on the long side, principal point at the
+ * image centre; image ids 1..n in the frames' order, names as given.
+ */
+export function nominalPinholeModel(frames: readonly NominalFrame[]): { cameras: ColmapPinholeCamera[]; images: ColmapImage[] } {
+  const cameras: ColmapPinholeCamera[] = [];
+  const cameraOf = new Map<string, number>();
+  const images = frames.map(({ name, width: w, height: h, camToWorld }, k) => {
+    const key = `${w}x${h}`;
+    let id = cameraOf.get(key);
+    if (id === undefined) {
+      id = cameras.length + 1;
+      const focal = Math.max(w, h) / 2 / Math.tan((NOMINAL_FOV_DEG / 2) * (Math.PI / 180));
+      cameras.push({ id, width: w, height: h, fx: focal, fy: focal, cx: w / 2, cy: h / 2 });
+      cameraOf.set(key, id);
+    }
+    return { id: k + 1, cameraId: id, name, camToWorld };
+  });
+  return { cameras, images };
 }
 
 const checkId = (id: number, what: string): void => {

@@ -20,6 +20,15 @@ export interface TumReadPose {
   camToWorld: Mat4Rows;
 }
 
+/**
+ * The TUM timestamp of an image: its file-name stem as written when that is a number (the TUM RGB-D sets name
+ * their images by timestamp, e.g. `1341847980.722988.png`), else `position` (the frame's index in the sequence).
+ */
+export function imageTimestamp(name: string, position: number): number | string {
+  const stem = name.replace(/\.[^.]*$/, '');
+  return /^\d+(\.\d+)?$/.test(stem) ? stem : position;
+}
+
 export interface TumWriteOptions {
   /** A '# ...' comment line written first; pass null for none. */
   header?: string | null;
