@@ -11,8 +11,7 @@ import {
 } from '../src/model/preprocess.ts';
 import { readNpy } from './support/npy.ts';
 import { smallModelDir } from './support/paths.ts';
-
-const LEVEL = 2 / 255;
+import { LEVEL, levelStats, PREPROCESS_GOLDEN_CASES } from './support/preprocess-golden.ts';
 
 describe('output shapes of load_images', () => {
   it.each([
@@ -61,29 +60,13 @@ describe('output shapes of load_images', () => {
 });
 
 describe('golden tensors of the reference load_images (Node: sharp decode)', () => {
-  const cases: [string, string, PreprocessMode, [number, number]][] = [
-    ['case-224/img1.npy', 'view1.png', 224, [224, 224]],
-    ['case-224/img2.npy', 'view2.png', 224, [224, 224]],
-    ['case-512x384/img1.npy', 'view1.png', 512, [384, 512]],
-    ['case-512x384/img2.npy', 'view2.png', 512, [384, 512]],
-    ['case-portrait-384x512/img1.npy', 'view1_portrait.png', 512, [512, 384]],
-    ['case-portrait-384x512/img2.npy', 'view2_portrait.png', 512, [512, 384]],
-    ['case-512x384-vs-512x288/img2.npy', 'view2_16x9.png', 512, [288, 512]],
-  ];
-  it.each(cases)('%s from %s at %i', async (npy, image, mode, [h, w]) => {
+  it.each(PREPROCESS_GOLDEN_CASES)('%s from %s at %i', async (npy, image, mode, [h, w]) => {
     const decoded = await decodeImageFile(join(smallModelDir, 'images', image));
     const out = preprocessImage(decoded, mode);
     const golden = readNpy(join(smallModelDir, npy));
     expect(golden.shape).toEqual([1, 3, h, w]);
     expect([out.height, out.width, out.tensor.length]).toEqual([h, w, 3 * h * w]);
-    let max = 0;
-    let sum = 0;
-    for (let i = 0; i < golden.data.length; i++) {
-      const d = Math.abs(out.tensor[i] - golden.data[i]) / LEVEL;
-      if (d > max) max = d;
-      sum += d;
-    }
-    const mean = sum / golden.data.length;
+    const { max, mean } = levelStats(out.tensor, golden.data, LEVEL);
     console.log(`[node] ${npy} (${image}, ${mode}): max ${max.toFixed(3)} levels, mean ${mean.toFixed(5)} levels`);
     expect(max).toBeLessThanOrEqual(1 + 1e-4);
     expect(mean).toBeLessThan(0.05);

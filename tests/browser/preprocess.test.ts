@@ -8,6 +8,7 @@ import { commands } from 'vitest/browser';
 import { decodeImageBlob } from '../../src/model/image-decode-browser.ts';
 import { ImageDecodeError } from '../../src/model/image-errors.ts';
 import { preprocessImage, preprocessToPixels, type PreprocessMode } from '../../src/model/preprocess.ts';
+import { LEVEL, levelStats, PREPROCESS_GOLDEN_CASES } from '../support/preprocess-golden.ts';
 import type { NodeImageSource, NodePreprocessResult } from './support/preprocess-commands.ts';
 import { fetchShared, sharedUrl } from './support/shared.ts';
 
@@ -18,8 +19,6 @@ declare module 'vitest/browser' {
     makeTranslucentPng: (width: number, height: number) => Promise<string>;
   }
 }
-
-const LEVEL = 2 / 255; // one 8-bit level in the [-1, 1] tensor
 
 /** Server-side path of a file in ../shared (the /@fs/ URL without its prefix). */
 function sharedPath(relativePath: string): string {
@@ -37,18 +36,6 @@ function fromBase64(text: string): Uint8Array {
   const out = new Uint8Array(s.length);
   for (let i = 0; i < s.length; i++) out[i] = s.charCodeAt(i);
   return out;
-}
-
-function levelStats(a: ArrayLike<number>, b: ArrayLike<number>, unit: number): { max: number; mean: number } {
-  expect(a.length).toBe(b.length);
-  let max = 0;
-  let sum = 0;
-  for (let i = 0; i < a.length; i++) {
-    const d = Math.abs(a[i] - b[i]) / unit;
-    if (d > max) max = d;
-    sum += d;
-  }
-  return { max, mean: sum / a.length };
 }
 
 /** The golden tensors are little-endian float32 C-order .npy files; only that is read here. */
@@ -70,15 +57,7 @@ async function decodeShared(relativePath: string) {
 }
 
 const GOLDEN = 'golden/reloc3r-small';
-const goldenCases: [npy: string, image: string, mode: PreprocessMode, shape: [number, number]][] = [
-  ['case-224/img1.npy', 'view1.png', 224, [224, 224]],
-  ['case-224/img2.npy', 'view2.png', 224, [224, 224]],
-  ['case-512x384/img1.npy', 'view1.png', 512, [384, 512]],
-  ['case-512x384/img2.npy', 'view2.png', 512, [384, 512]],
-  ['case-portrait-384x512/img1.npy', 'view1_portrait.png', 512, [512, 384]],
-  ['case-portrait-384x512/img2.npy', 'view2_portrait.png', 512, [512, 384]],
-  ['case-512x384-vs-512x288/img2.npy', 'view2_16x9.png', 512, [288, 512]],
-];
+const goldenCases = PREPROCESS_GOLDEN_CASES;
 
 describe('browser preprocessing vs the reference golden tensors', () => {
   it.each(goldenCases)('%s from %s at %i', async (npy, image, mode, [h, w]) => {
