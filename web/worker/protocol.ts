@@ -22,6 +22,7 @@
  * Everything here is structured-clonable plain data (File and ImageBitmap included; bitmaps are transferred).
  */
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
+import type { ImageErrorCode } from '../../src/model/image-errors.ts';
 import type { LocalizedFrame } from '../../src/model/localize.ts';
 import type { ModelId } from '../../src/model/weights/catalog.ts';
 
@@ -257,16 +258,8 @@ export interface LocalizeSummary {
   elapsedMs: number;
 }
 
-export type ImageErrorKind =
-  | 'unreadable'
-  | 'not-an-image'
-  | 'unsupported-format'
-  | 'heic-unsupported'
-  | 'truncated'
-  | 'corrupt'
-  | 'too-small'
-  | 'too-large'
-  | 'extreme-aspect';
+/** The image input errors, as src/model/image-errors.ts defines them (one list for both platforms). */
+export type ImageErrorKind = ImageErrorCode;
 
 export type ErrorCode =
   | ImageErrorKind
