@@ -9,7 +9,7 @@
  * upload without premultiplication. Where WebGL2 is missing or the image exceeds its texture size, the canvas
  * values are kept (opaque pixels are exact either way).
  */
-import { checkDecodedSize, ImageDecodeError } from './image-errors.ts';
+import { checkDecodedSize, decoderCause, ImageDecodeError, MAX_IMAGE_PIXELS } from './image-errors.ts';
 import { checkEncodedImage, type ImageFormat } from './image-format.ts';
 import type { DecodedPixels } from './preprocess.ts';
 
@@ -17,13 +17,6 @@ import type { DecodedPixels } from './preprocess.ts';
 export interface BrowserDecodedImage extends DecodedPixels {
   channels: 4;
   data: Uint8ClampedArray;
-}
-
-/** Largest image (pixels) we decode, as in the Node decoder. */
-const MAX_INPUT_PIXELS = 0x3fff * 0x3fff;
-
-function messageOf(e: unknown): string {
-  return e instanceof Error ? e.message.split('\n')[0] : String(e);
 }
 
 function hasTranslucency(rgba: Uint8ClampedArray): boolean {
@@ -71,7 +64,7 @@ export async function decodeImageBlob(blob: Blob, name?: string, formats?: reado
   try {
     bytes = new Uint8Array(await blob.arrayBuffer());
   } catch (e) {
-    throw new ImageDecodeError('unreadable', { name: label, cause: messageOf(e) });
+    throw new ImageDecodeError('unreadable', { name: label, cause: decoderCause(e) });
   }
   checkEncodedImage(bytes, label, formats);
   let bitmap: ImageBitmap;
@@ -82,12 +75,12 @@ export async function decodeImageBlob(blob: Blob, name?: string, formats?: reado
       imageOrientation: 'from-image',
     });
   } catch (e) {
-    throw new ImageDecodeError('corrupt', { name: label, cause: messageOf(e) });
+    throw new ImageDecodeError('corrupt', { name: label, cause: decoderCause(e) });
   }
   try {
     const { width, height } = bitmap;
     checkDecodedSize(width, height, label);
-    if (width * height > MAX_INPUT_PIXELS) throw new ImageDecodeError('too-large', { name: label, width, height });
+    if (width * height > MAX_IMAGE_PIXELS) throw new ImageDecodeError('too-large', { name: label, width, height });
     const canvas = new OffscreenCanvas(width, height);
     const ctx = canvas.getContext('2d', { willReadFrequently: true, colorSpace: 'srgb', alpha: true });
     if (!ctx) throw new ImageDecodeError('corrupt', { name: label, cause: 'no 2D canvas context' });

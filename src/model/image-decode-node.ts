@@ -7,7 +7,7 @@
 import { readFile } from 'node:fs/promises';
 import { basename } from 'node:path';
 import sharp, { type OutputInfo } from 'sharp';
-import { checkDecodedSize, ImageDecodeError } from './image-errors.ts';
+import { checkDecodedSize, decoderCause, ImageDecodeError, MAX_IMAGE_PIXELS } from './image-errors.ts';
 import { checkEncodedImage } from './image-format.ts';
 import type { DecodedPixels } from './preprocess.ts';
 
@@ -17,26 +17,19 @@ export interface NodeDecodedImage extends DecodedPixels {
   data: Uint8Array;
 }
 
-/** Largest image (pixels) we decode: sharp's own default limit. */
-const MAX_INPUT_PIXELS = 0x3fff * 0x3fff;
-
-function messageOf(e: unknown): string {
-  return e instanceof Error ? e.message.split('\n')[0] : String(e);
-}
-
 /** Decodes encoded image bytes (JPEG, PNG, WebP, GIF first frame). `name` labels error messages. */
 export async function decodeImageBytes(bytes: Uint8Array, name?: string): Promise<NodeDecodedImage> {
   checkEncodedImage(bytes, name);
   let result: { data: Buffer; info: OutputInfo };
   try {
-    result = await sharp(bytes, { failOn: 'truncated', ignoreIcc: true, limitInputPixels: MAX_INPUT_PIXELS })
+    result = await sharp(bytes, { failOn: 'truncated', ignoreIcc: true, limitInputPixels: MAX_IMAGE_PIXELS })
       .rotate()
       .toColourspace('srgb')
       .removeAlpha()
       .raw({ depth: 'uchar' })
       .toBuffer({ resolveWithObject: true });
   } catch (e) {
-    const cause = messageOf(e);
+    const cause = decoderCause(e);
     if (/pixel limit/i.test(cause)) throw new ImageDecodeError('too-large', { name });
     throw new ImageDecodeError('corrupt', { name, cause });
   }
@@ -61,7 +54,7 @@ export async function decodeImageFile(path: string): Promise<NodeDecodedImage> {
     bytes = await readFile(path);
   } catch (e) {
     const code = (e as NodeJS.ErrnoException).code;
-    const cause = code === 'ENOENT' ? 'no such file' : code === 'EISDIR' ? 'is a directory' : messageOf(e);
+    const cause = code === 'ENOENT' ? 'no such file' : code === 'EISDIR' ? 'is a directory' : decoderCause(e);
     throw new ImageDecodeError('unreadable', { name: path, cause });
   }
   return decodeImageBytes(bytes, name);

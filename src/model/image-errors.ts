@@ -6,6 +6,14 @@
 /** Smallest accepted side (px) of a decoded image. */
 export const MIN_IMAGE_SIDE = 16;
 
+/** Largest image (pixels) either decoder accepts: sharp's own default limit (0x3fff squared). */
+export const MAX_IMAGE_PIXELS = 0x3fff * 0x3fff;
+
+/** A decoder error's first line (for ImageErrorDetails.cause). */
+export function decoderCause(e: unknown): string {
+  return e instanceof Error ? e.message.split('\n')[0] : String(e);
+}
+
 export type ImageErrorCode =
   | 'unreadable'
   | 'not-an-image'
