@@ -2,7 +2,7 @@ import { describe, expect, it } from 'vitest';
 import { summarizeRuns, type BackendBenchRun, type PairBenchResult, type PairRunTimings } from '../src/model/bench-stages.ts';
 import type { MachineInfo } from '../scripts/bench/machine.ts';
 import { ratioToNode, renderMarkdown, renderTables, type BenchReport } from '../scripts/bench/report.ts';
-import { parseBenchArgs, readmeSection } from '../scripts/bench/run.ts';
+import { parseBenchArgs, readmeSection, Samples } from '../scripts/bench/run.ts';
 
 /** A result whose every run has the given stage times (so every median is that time). */
 function result(mode: 224 | 512, ms: { pre: number; enc: number; dec: number; avg: number; pair: number }): PairBenchResult {
@@ -50,6 +50,17 @@ const report: BenchReport = {
 };
 
 describe('ratioToNode', () => {
+  it('uses onnxruntime-node\'s pairs from the rounds alternated with that backend when the report has them', () => {
+    const wasm = report.backends[1];
+    // node ran 2x slower while alternating with WASM (a busier machine): the paired ratio halves.
+    const paired = { [wasm.id]: [result(224, { pre: 30, enc: 2000, dec: 1600, avg: 0.2, pair: 5800 })] };
+    expect(ratioToNode({ ...report, pairedBaseline: paired }, wasm, 224, 'pair')).toBeCloseTo(2, 12);
+    expect(ratioToNode({ ...report, pairedBaseline: paired }, wasm, 224, 'encoder')).toBeCloseTo(2, 12);
+    // No paired pairs for 512: all of node's pairs.
+    expect(ratioToNode({ ...report, pairedBaseline: paired }, wasm, 512, 'pair')).toBeCloseTo(4, 12);
+    expect(renderMarkdown({ ...report, pairedBaseline: paired })).toContain('Pair vs node (same rounds)');
+  });
+
   it('is the backend median over the onnxruntime-node median for the same stage and input', () => {
     const wasm = report.backends[1];
     expect(ratioToNode(report, wasm, 224, 'encoder')).toBeCloseTo(4, 12);
@@ -92,6 +103,26 @@ describe('renderMarkdown', () => {
     expect(broken).toContain('### Problems in this run');
     expect(broken).toContain('- Chromium WASM: no browser');
     expect(broken).toContain('boom');
+  });
+});
+
+describe('Samples', () => {
+  it('keeps timed and warm-up pairs per size and summarises the timed ones', () => {
+    const t = (pairMs: number, shape: [number, number]): PairRunTimings => ({
+      decodeMs: [1, 1], resizeMs: [1, 1], encoderMs: [pairMs / 4, pairMs / 4], decoderHeadMs: 1, posesAveragingMs: 0.1, pairMs, inputShape: shape,
+    });
+    const s = new Samples();
+    s.add(224, { timings: t(100, [224, 224]), finite: true }, true);
+    for (const ms of [30, 10, 20]) s.add(224, { timings: t(ms, [224, 224]), finite: true }, false);
+    s.add(512, { timings: t(400, [384, 512]), finite: false }, false);
+    const [r224, r512] = s.results([224, 512], 1);
+    expect(r224).toMatchObject({ mode: 224, inputShape: [224, 224], warmup: 1, finite: false });
+    expect(r224.runs.map((r) => r.pairMs)).toEqual([30, 10, 20]);
+    expect(r224.warmupRuns.map((r) => r.pairMs)).toEqual([100]);
+    expect(r224.stages.pair).toEqual({ medianMs: 20, minMs: 10, maxMs: 30, samples: 3 });
+    expect(r512.stages.pair.samples).toBe(1);
+    expect(s.results([224], 0)).toHaveLength(1);
+    expect(new Samples().results([224, 512], 0)).toEqual([]);
   });
 });
 

@@ -1,38 +1,38 @@
 /**
  * The Chromium rows of `npm run bench`: the app built with the repo's vite.config.ts into a temp folder and served
  * by `vite preview` (COOP/COEP, so WASM threads work; a build, because a dev server may reload the page when it
- * discovers a dependency mid-run), which also serves the checkpoint file by URL with Range support; headless
- * /usr/bin/chromium through playwright-core; the app's benchmark page (web/bench.html) driven through
- * `window.reloc3rBench.run`.
- * Each configuration runs in a fresh page worker; memory is the peak PSS of the Chromium process tree, sampled
- * from /proc while it runs.
+ * discovers a dependency mid-run), which also serves the checkpoint files by URL with Range support. Each backend
+ * configuration gets its own headless /usr/bin/chromium (playwright-core), so its memory is its own process tree:
+ * the app's benchmark page (web/bench.html) creates the sessions in a worker (`window.reloc3rBench.open`), then
+ * runs one pair per `pair` call, so the driver can alternate it with onnxruntime-node round by round.
  */
-import { createReadStream, mkdtempSync, rmSync, statSync } from 'node:fs';
+import { createReadStream, mkdtempSync, readdirSync, readFileSync, rmSync, statSync } from 'node:fs';
 import type { IncomingMessage, ServerResponse } from 'node:http';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium, type Page } from 'playwright-core';
+import { chromium, type Browser, type Page } from 'playwright-core';
 import { build, preview, type Plugin } from 'vite';
-import type { BackendBenchRun } from '../../src/model/bench-stages.ts';
-import type { Reloc3rConfig } from '../../src/model/config.ts';
 import type { BenchConfig } from '../../web/bench/protocol.ts';
-import type { BenchEnvironment, BenchPageReport, BenchPlan } from '../../web/bench/runner.ts';
+import type { BenchEnvironment } from '../../web/bench/runner.ts';
 import { sampleTreeMemory } from './machine.ts';
+import type { SteppedBackend } from './stepped.ts';
 
 export const CHROMIUM_EXECUTABLE = '/usr/bin/chromium';
 const CHROMIUM_ARGS = [
   '--no-sandbox', '--disable-background-networking', '--disable-component-update', '--disable-sync',
   '--no-first-run', '--disable-quic', '--disable-dev-shm-usage', '--enable-unsafe-webgpu',
 ];
-const WEIGHTS_PATH = '/__bench/weights/model.safetensors';
+const WEIGHTS_PREFIX = '/__bench/weights/';
 
-/** Serves one file at WEIGHTS_PATH, honouring single byte ranges (the page reads the header with Range requests). */
-function serveWeights(file: string): Plugin {
+/** Serves `files` (name -> path) under WEIGHTS_PREFIX, honouring single byte ranges (the page reads headers with Range). */
+function serveWeights(files: ReadonlyMap<string, string>): Plugin {
   return {
     name: 'reloc3r-bench-weights',
     configurePreviewServer(server) {
       server.middlewares.use((req: IncomingMessage, res: ServerResponse, next: () => void) => {
-        if (req.url?.split('?')[0] !== WEIGHTS_PATH) return next();
+        const path = req.url?.split('?')[0] ?? '';
+        const file = path.startsWith(WEIGHTS_PREFIX) ? files.get(path.slice(WEIGHTS_PREFIX.length)) : undefined;
+        if (!file) return next();
         const size = statSync(file).size;
         const m = /^bytes=(\d+)-(\d*)$/.exec(req.headers.range ?? '');
         const start = m ? Number(m[1]) : 0;
@@ -52,38 +52,36 @@ function serveWeights(file: string): Plugin {
   };
 }
 
-export interface ChromiumBenchOptions {
-  repoRoot: string;
-  checkpoint: string;
-  /** Architecture to pass to the page (default: the official one). */
-  config?: Reloc3rConfig;
+/** Direct child processes of this one whose command line names Chromium. */
+function chromiumChildren(): Set<number> {
+  const out = new Set<number>();
+  for (const name of readdirSync('/proc')) {
+    if (!/^\d+$/.test(name)) continue;
+    try {
+      const stat = readFileSync(`/proc/${name}/stat`, 'utf8');
+      const ppid = Number(stat.slice(stat.lastIndexOf(')') + 2).split(' ')[1]);
+      if (ppid === process.pid && /chrom/.test(readFileSync(`/proc/${name}/cmdline`, 'utf8'))) out.add(Number(name));
+    } catch {
+      // gone
+    }
+  }
+  return out;
+}
+
+export interface ChromiumBackendOptions {
+  config: BenchConfig;
+  /** Name of a file given to startChromiumHost. */
+  weights: string;
   modelLabel: string;
-  modes: (224 | 512)[];
-  runs: number;
-  warmup: number;
-  /** One WASM configuration per thread count. */
-  threads: number[];
-  log: (line: string) => void;
 }
 
-export interface ChromiumBenchResult {
-  chromium: string;
-  environment: BenchEnvironment;
-  /** Summed PSS of the Chromium processes with the page open and idle (before any model). */
-  idleTreeMb: number;
-  runs: BackendBenchRun[];
+export interface ChromiumHost {
+  open(o: ChromiumBackendOptions): Promise<SteppedBackend & { environment: BenchEnvironment; browserVersion: string }>;
+  close(): Promise<void>;
 }
 
-async function runOne(page: Page, plan: BenchPlan): Promise<BenchPageReport> {
-  return page.evaluate(async (p) => {
-    const api = window.reloc3rBench;
-    if (!api) throw new Error('the benchmark page did not start (window.reloc3rBench is missing)');
-    return api.run(p);
-  }, plan);
-}
-
-export async function runChromiumBench(options: ChromiumBenchOptions): Promise<ChromiumBenchResult> {
-  const configFile = join(options.repoRoot, 'vite.config.ts');
+export async function startChromiumHost(repoRoot: string, files: ReadonlyMap<string, string>, log: (line: string) => void): Promise<ChromiumHost> {
+  const configFile = join(repoRoot, 'vite.config.ts');
   const outDir = mkdtempSync(join(tmpdir(), 'reloc3r-bench-dist-'));
   await build({ configFile, logLevel: 'error', build: { outDir, emptyOutDir: true } });
   const server = await preview({
@@ -91,58 +89,81 @@ export async function runChromiumBench(options: ChromiumBenchOptions): Promise<C
     logLevel: 'error',
     build: { outDir },
     preview: { host: '127.0.0.1', port: 0, strictPort: false },
-    plugins: [serveWeights(options.checkpoint)],
+    plugins: [serveWeights(files)],
   });
   const base = server.resolvedUrls?.local[0];
   if (!base) throw new Error('vite preview gave no URL');
-  const browser = await chromium.launch({ executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS });
-  const isChromium = (cmd: string): boolean => cmd.includes('chromium') || cmd.includes('chrome');
-  try {
-    const page = await browser.newPage();
-    page.on('console', (m) => {
-      const text = m.text();
-      if (text.startsWith('[bench]')) options.log(`  chromium: ${text.slice(8)}`);
-      else if (m.type() === 'error') options.log(`  chromium console error: ${text}`);
-    });
-    page.on('pageerror', (e) => options.log(`  chromium page error: ${e.message}`));
-    await page.goto(`${base}bench.html?weights=${encodeURIComponent(WEIGHTS_PATH)}`);
-    await page.waitForSelector('#bench[data-ready="true"]', { timeout: 120_000 });
-    const environment = await page.evaluate(() => window.reloc3rBench!.environment);
-    if (!environment.crossOriginIsolated) throw new Error('the benchmark page is not cross-origin isolated: WASM threads would be off');
-    const idle = sampleTreeMemory(process.pid, { include: isChromium }).stop();
-    const runs: BackendBenchRun[] = [];
-    for (const threads of options.threads) {
-      const config: BenchConfig = { id: `chromium-wasm-${threads}t`, label: `Chromium WASM, ${threads} thread${threads > 1 ? 's' : ''}`, backend: 'wasm', computeType: 'float32', threads };
-      const plan: BenchPlan = {
-        model: { kind: 'url', url: WEIGHTS_PATH, configUrl: null, config: options.config, label: options.modelLabel },
-        configs: [config],
-        modes: options.modes,
-        runs: options.runs,
-        warmup: options.warmup,
-      };
-      options.log(`chromium: ${config.label}`);
-      const sampler = sampleTreeMemory(process.pid, { include: isChromium });
-      let mem: ReturnType<typeof sampler.stop>;
-      let report: BenchPageReport;
-      try {
-        report = await runOne(page, plan);
-      } finally {
-        mem = sampler.stop();
-      }
-      const run = report.runs[0];
-      runs.push({
-        ...run,
-        id: config.id,
-        peakMemoryMb: mem.totalPeakMb,
-        memoryNote:
-          `Chromium process tree peak PSS (idle page ${idle.totalPeakMb} MiB; largest process: ${mem.largestType} ${mem.largestPeakMb} MiB)` +
-          (run.peakMemoryMb !== null ? `; page JS+WASM snapshot ${run.peakMemoryMb} MiB` : ''),
+  const browsers = new Set<Browser>();
+
+  async function open(o: ChromiumBackendOptions): Promise<SteppedBackend & { environment: BenchEnvironment; browserVersion: string }> {
+    const before = chromiumChildren();
+    const browser = await chromium.launch({ executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS });
+    browsers.add(browser);
+    const root = [...chromiumChildren()].find((pid) => !before.has(pid));
+    const closeBrowser = async (): Promise<void> => {
+      browsers.delete(browser);
+      await browser.close();
+    };
+    try {
+      const page: Page = await browser.newPage();
+      page.on('console', (m) => {
+        const text = m.text();
+        if (text.startsWith('[bench]')) log(`  chromium: ${text.slice(8)}`);
+        else if (m.type() === 'error') log(`  chromium console error: ${text}`);
       });
+      page.on('pageerror', (e) => log(`  chromium page error: ${e.message}`));
+      await page.goto(`${base}bench.html`);
+      await page.waitForSelector('#bench[data-ready="true"]', { timeout: 120_000 });
+      const environment = await page.evaluate(() => window.reloc3rBench!.environment);
+      if (!environment.crossOriginIsolated) throw new Error('the benchmark page is not cross-origin isolated: WASM threads would be off');
+      const idle = root ? sampleTreeMemory(root).stop() : null;
+      const sampler = root ? sampleTreeMemory(root) : null;
+      const url = `${WEIGHTS_PREFIX}${o.weights}`;
+      const opened = await page.evaluate(
+        ([config, url, label]) => window.reloc3rBench!.open({ kind: 'url', url, configUrl: null, label }, config),
+        [o.config, url, o.modelLabel] as const,
+      );
+      return {
+        id: o.config.id,
+        label: o.config.label,
+        runtime: 'onnxruntime-web',
+        backend: o.config.backend,
+        threads: o.config.threads,
+        sessionCreateMs: opened.sessionCreateMs,
+        weightDtypes: [],
+        environment,
+        browserVersion: browser.version(),
+        pair: (mode) => page.evaluate(([h, m]) => window.reloc3rBench!.pair(h, m), [opened.handle, mode] as const),
+        async finish() {
+          const run = await page.evaluate((h) => window.reloc3rBench!.finish(h), opened.handle);
+          const mem = sampler?.stop() ?? null;
+          await closeBrowser();
+          return {
+            weightDtypes: run.weightDtypes,
+            peakMemoryMb: mem?.totalPeakMb ?? null,
+            memoryNote: mem
+              ? `Chromium process tree peak PSS (idle page ${idle?.totalPeakMb} MiB; largest process: ${mem.largestType} ${mem.largestPeakMb} MiB)` +
+                (run.peakMemoryMb !== null ? `; page JS+WASM snapshot ${run.peakMemoryMb} MiB` : '')
+              : 'not measured (browser process not found)',
+          };
+        },
+        kill() {
+          sampler?.stop();
+          void closeBrowser();
+        },
+      };
+    } catch (e) {
+      await closeBrowser();
+      throw e;
     }
-    return { chromium: browser.version(), environment, idleTreeMb: idle.totalPeakMb, runs };
-  } finally {
-    await browser.close();
-    await server.close();
-    rmSync(outDir, { recursive: true, force: true });
   }
+
+  return {
+    open,
+    async close() {
+      for (const b of [...browsers]) await b.close();
+      await server.close();
+      rmSync(outDir, { recursive: true, force: true });
+    },
+  };
 }

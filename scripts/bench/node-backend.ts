@@ -1,14 +1,19 @@
 /**
- * One backend of `npm run bench`, in its own process so that peak memory (VmHWM) and thread pools don't mix:
+ * One Node backend of `npm run bench`, in its own process so that peak memory (VmHWM) and thread pools don't mix:
  * onnxruntime-node CPU or onnxruntime-web WASM in Node, on a checkpoint file read by byte ranges (the CLI's path).
- * Prints one BackendBenchRun as JSON on stdout; progress on stderr.
+ * It creates the sessions, then runs one pair per request so the driver can alternate backends round by round.
  *
- *   tsx scripts/bench/node-backend.ts --runtime node|web --checkpoint FILE --res 224,512 --runs 3 --warmup 1
- *                                     [--threads N] [--images A,B] [--create-only] [--id ID] [--label TEXT]
+ *   tsx scripts/bench/node-backend.ts --runtime node|web --checkpoint FILE --images A,B [--threads N] [--config FILE]
+ *
+ * Protocol, one JSON object per line. Out (stdout): {"type":"ready","sessionCreateMs","weightDtypes","runtime",
+ * "backend"}, then per request {"type":"pair","timings","finite"}, and {"type":"done","peakMemoryMb"} before it
+ * exits; {"type":"error","message"} on failure. In (stdin): {"op":"pair","mode":224|512} and {"op":"finish"}.
+ * Progress goes to stderr.
  */
 import { readFileSync } from 'node:fs';
+import { createInterface } from 'node:readline';
 import { parseArgs } from 'node:util';
-import { benchPair, type BackendBenchRun, type PairBenchResult } from '../../src/model/bench-stages.ts';
+import { benchPair } from '../../src/model/bench-stages.ts';
 import { DEFAULT_RELOC3R_CONFIG, parseReloc3rConfig } from '../../src/model/config.ts';
 import { decodeImageBytes } from '../../src/model/image-decode-node.ts';
 import type { PreprocessMode } from '../../src/model/preprocess.ts';
@@ -19,7 +24,10 @@ import { openFileRange } from '../../src/model/weights/cache-node.ts';
 import { readWeightIndex, weightIndexAsSafetensorsHeader } from '../../src/model/weights/tensor-index.ts';
 import { peakRssMb } from './machine.ts';
 
+export type NodeBackendRequest = { op: 'pair'; mode: PreprocessMode } | { op: 'finish' };
+
 const log = (s: string): void => void process.stderr.write(`${s}\n`);
+const send = (o: object): void => void process.stdout.write(`${JSON.stringify(o)}\n`);
 
 async function main(): Promise<void> {
   const { values } = parseArgs({
@@ -28,22 +36,15 @@ async function main(): Promise<void> {
       runtime: { type: 'string' },
       checkpoint: { type: 'string' },
       config: { type: 'string' },
-      res: { type: 'string', default: '224' },
-      runs: { type: 'string', default: '3' },
-      warmup: { type: 'string', default: '1' },
       threads: { type: 'string' },
       images: { type: 'string' },
-      'create-only': { type: 'boolean', default: false },
-      id: { type: 'string' },
-      label: { type: 'string' },
     },
   });
   const which = values.runtime;
   if ((which !== 'node' && which !== 'web') || !values.checkpoint || !values.images) {
-    throw new Error('usage: node-backend.ts --runtime node|web --checkpoint FILE --images A,B [--res 224,512] [--runs N]');
+    throw new Error('usage: node-backend.ts --runtime node|web --checkpoint FILE --images A,B [--threads N] [--config FILE]');
   }
-  const threads = values.threads === undefined ? null : Number(values.threads);
-  const modes = values.res.split(',').map((r) => Number(r) as PreprocessMode);
+  const threads = values.threads === undefined ? undefined : Number(values.threads);
   const [img1, img2] = values.images.split(',').map((p) => new Uint8Array(readFileSync(p)));
   const config = values.config ? parseReloc3rConfig(JSON.parse(readFileSync(values.config, 'utf8'))) : { ...DEFAULT_RELOC3R_CONFIG };
   const runtime = which === 'node' ? ortNodeRuntime : createOrtWebRuntime(threads ? { numThreads: threads } : {});
@@ -52,62 +53,33 @@ async function main(): Promise<void> {
   let model: Reloc3rModel;
   try {
     const header = weightIndexAsSafetensorsHeader(await readWeightIndex(file.read, file.size));
-    model = await Reloc3rModel.create({
-      runtime,
-      config,
-      header,
-      weights: file,
-      backend: which === 'node' ? 'cpu' : 'wasm',
-      numThreads: threads ?? undefined,
-    });
+    model = await Reloc3rModel.create({ runtime, config, header, weights: file, backend: which === 'node' ? 'cpu' : 'wasm', numThreads: threads });
   } finally {
     await file.close();
   }
   const sessionCreateMs = performance.now() - t0;
-  const peakAfterCreate = peakRssMb();
-  log(`${runtime.name}: sessions created in ${(sessionCreateMs / 1000).toFixed(1)} s, peak RSS ${peakAfterCreate} MiB`);
-  const results: PairBenchResult[] = [];
-  try {
-    if (!values['create-only']) {
-      for (const mode of modes) {
-        const r = await benchPair({
-          model,
-          mode,
-          runs: Number(values.runs),
-          warmup: Number(values.warmup),
-          decode: (i) => decodeImageBytes(i === 0 ? img1 : img2),
-          onProgress: (p) => {
-            if (p.stage === 'done' && p.timings) {
-              log(`  ${mode}: run ${p.run}/${p.of}${p.warmup ? ' (warm-up)' : ''}: pair ${(p.timings.pairMs / 1000).toFixed(2)} s`);
-            }
-          },
-        });
-        results.push(r);
-      }
+  log(`${runtime.name}: sessions created in ${(sessionCreateMs / 1000).toFixed(1)} s, peak RSS ${peakRssMb()} MiB`);
+  send({ type: 'ready', sessionCreateMs, weightDtypes: model.info.weightDtypes, runtime: runtime.name, backend: model.info.backend });
+  const decode = (i: 0 | 1) => decodeImageBytes(i === 0 ? img1 : img2);
+  for await (const line of createInterface({ input: process.stdin })) {
+    if (!line.trim()) continue;
+    const req = JSON.parse(line) as NodeBackendRequest;
+    if (req.op === 'pair') {
+      const r = await benchPair({ model, mode: req.mode, runs: 1, warmup: 0, decode });
+      send({ type: 'pair', timings: r.runs[0], finite: r.finite });
+    } else {
+      await model.dispose();
+      send({ type: 'done', peakMemoryMb: peakRssMb() });
+      return;
     }
-  } finally {
-    await model.dispose();
   }
-  const out: BackendBenchRun = {
-    id: values.id ?? (which === 'node' ? 'node-cpu' : 'node-wasm'),
-    label: values.label ?? (which === 'node' ? 'onnxruntime-node CPU' : 'onnxruntime-web WASM (Node)'),
-    runtime: runtime.name,
-    backend: which === 'node' ? 'cpu' : 'wasm',
-    computeType: 'float32',
-    weightDtypes: model.info.weightDtypes,
-    threads,
-    sessionCreateMs,
-    peakMemoryMb: peakRssMb(),
-    memoryNote: 'process peak RSS (VmHWM)',
-    results,
-  };
-  process.stdout.write(`${JSON.stringify(out)}\n`);
 }
 
 main().then(
-  // onnxruntime-web's thread pool keeps Node alive; the result is written, so leave.
+  // onnxruntime-web's thread pool keeps Node alive; everything is written, so leave.
   () => process.exit(0),
   (e: unknown) => {
+    send({ type: 'error', message: e instanceof Error ? e.message : String(e) });
     process.stderr.write(`node-backend: ${e instanceof Error ? (e.stack ?? e.message) : String(e)}\n`);
     process.exit(1);
   },

@@ -33,8 +33,13 @@ export interface BenchReport {
   model: { description: string; checkpoint: string; bytes: number; layoutCheck: string };
   images: string[];
   options: { modes: (224 | 512)[]; runs: number; warmup: number; threads: number; chromiumThreads: number[]; backends: string[] };
-  /** fp32 rows, onnxruntime-node first. */
+  /** fp32 rows, onnxruntime-node first (its results: all its timed pairs, from every alternation). */
   backends: BackendBenchRun[];
+  /**
+   * Per backend id: onnxruntime-node's pairs from the rounds it alternated with that backend. Ratios use these
+   * (same rounds, same machine load); absent in reports from before alternation.
+   */
+  pairedBaseline?: Record<string, PairBenchResult[]>;
   /** fp16 checkpoint loaded with fp32 compute (cast at load): session creation and memory only. */
   fp16: BackendBenchRun[];
   fp16Source: string | null;
@@ -42,6 +47,8 @@ export interface BenchReport {
   /** Failures of whole parts of the run (a backend that did not start, the video bench missing, ...). */
   errors: string[];
   wallSeconds: number;
+  /** 1-minute load average when the run ended. */
+  loadAverageEnd?: number | null;
 }
 
 const STAGE_COLUMNS: [BenchStage, string][] = [
@@ -58,11 +65,15 @@ function resultFor(run: BackendBenchRun, mode: number): PairBenchResult | undefi
   return run.results.find((r) => r.mode === mode);
 }
 
-/** Median of `stage` for `run` over onnxruntime-node's, same input; NaN when either is missing. */
-export function ratioToNode(report: Pick<BenchReport, 'backends'>, run: BackendBenchRun, mode: number, stage: BenchStage): number {
+/**
+ * Median of `stage` for `run` over onnxruntime-node's median for the same stage and input: node's pairs from the
+ * rounds alternated with `run` when the report has them, else all of node's pairs; NaN when either is missing.
+ */
+export function ratioToNode(report: Pick<BenchReport, 'backends' | 'pairedBaseline'>, run: BackendBenchRun, mode: number, stage: BenchStage): number {
+  const paired = report.pairedBaseline?.[run.id]?.find((r) => r.mode === mode);
   const base = report.backends.find((b) => b.id === BASELINE_ID);
   const a = resultFor(run, mode)?.stages[stage].medianMs;
-  const b = base ? resultFor(base, mode)?.stages[stage].medianMs : undefined;
+  const b = paired ? paired.stages[stage].medianMs : base ? resultFor(base, mode)?.stages[stage].medianMs : undefined;
   return a !== undefined && b !== undefined && b > 0 ? a / b : NaN;
 }
 
@@ -80,7 +91,7 @@ function stageTable(report: BenchReport, mode: 224 | 512): string[] {
   const lines = [
     `### ${sizeLabel(shape)} (W x H; ${mode === 224 ? '224 mode' : '512 mode, landscape'})`,
     '',
-    row(['Backend', 'Threads', 'Session create', ...STAGE_COLUMNS.map(([, t]) => t), 'Pair vs node', 'Peak memory']),
+    row(['Backend', 'Threads', 'Session create', ...STAGE_COLUMNS.map(([, t]) => t), report.pairedBaseline ? 'Pair vs node (same rounds)' : 'Pair vs node', 'Peak memory']),
     row(Array(STAGE_COLUMNS.length + 5).fill('---')),
   ];
   for (const run of runs) {
@@ -185,7 +196,9 @@ export function renderTables(report: BenchReport): string {
   const lines: string[] = [];
   for (const mode of report.options.modes) lines.push(...stageTable(report, mode));
   const ratios = ratioTable(report);
-  if (ratios.length) lines.push('### Ratio to onnxruntime-node (median / median, same run)', '', ...ratios);
+  if (ratios.length) {
+    lines.push(`### Ratio to onnxruntime-node (median / median${report.pairedBaseline ? ' of the same alternating rounds' : ', same run'})`, '', ...ratios);
+  }
   lines.push(...fp16Table(report), ...videoTable(report));
   return lines.join('\n');
 }
@@ -196,11 +209,14 @@ export function renderMarkdown(report: BenchReport): string {
   return [
     `# Reloc3r benchmark, ${report.date}`,
     '',
-    `- Machine: ${machineLine(m)}. Load average at the start: ${m.loadAverage ?? 'unknown'}.`,
+    `- Machine: ${machineLine(m)}. Load average (1 min) at the start: ${m.loadAverage ?? 'unknown'}, at the end: ${report.loadAverageEnd ?? 'unknown'} (other jobs shared the cores).`,
     `- Command: \`${report.command}\` (${Math.round(report.wallSeconds / 60)} min).`,
     `- Model: ${report.model.description}; \`${report.model.checkpoint}\` (${(report.model.bytes / 1e9).toFixed(2)} GB; ${report.model.layoutCheck}).`,
     `- Images: ${report.images.join(', ')} (640x480 JPEG), decoded and preprocessed in every run.`,
-    `- Medians over ${report.options.runs} timed run(s) after ${report.options.warmup} warm-up run(s), every backend in the same invocation, one after the other.`,
+    `- Medians over ${report.options.runs} timed run(s) after ${report.options.warmup} warm-up run(s), all in this one invocation. ` +
+      (report.pairedBaseline
+        ? 'onnxruntime-node stays loaded; every other backend ran alternately with it, pair by pair (order swapped each round), and its ratio uses the onnxruntime-node pairs of those same rounds, so load from other jobs hits both sides alike. The onnxruntime-node row is the median of all its pairs.'
+        : 'Backends ran one after the other.'),
     '- Stages: preprocess = decode + resize/crop/normalise of one image; encoder = one image; decoder + head = both decoder streams and both pose heads; SVD + motion avg. = both heads\' 3x3 SVDs and one two-view motion averaging; whole pair = two preprocesses, two encodes, the decode and the poses.',
     '- Memory: RSS = the process\'s peak resident set (VmHWM), one process per Node backend; tree PSS = peak summed PSS of all Chromium processes (browser, renderer, GPU, utility), which includes an idle page\'s share (see the JSON).',
     '',

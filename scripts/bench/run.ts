@@ -12,11 +12,13 @@ import { cpus } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
 import { parseArgs } from 'node:util';
-import type { BackendBenchRun } from '../../src/model/bench-stages.ts';
+import { summarizeRuns, type BackendBenchRun, type PairBenchResult, type PairRunTimings } from '../../src/model/bench-stages.ts';
+import type { BenchConfig } from '../../web/bench/protocol.ts';
 import { CliError } from '../cli-support.ts';
-import { runChromiumBench } from './chromium.ts';
+import { startChromiumHost, type ChromiumHost } from './chromium.ts';
 import { benchCacheDir, checkOfficialLayout, ensureFp16Checkpoint, ensureFp32Checkpoint } from './checkpoint.ts';
 import { machineInfo } from './machine.ts';
+import { startNodeBackend, type SteppedBackend } from './stepped.ts';
 import { BENCH_USAGE } from './usage.ts';
 import { renderMarkdown, renderTables, machineLine, type BenchReport, type VideoBenchRow } from './report.ts';
 
@@ -138,16 +140,31 @@ function runJsonChild<T>(script: string, args: string[], label: string): Promise
   });
 }
 
-const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
+/** One backend's pair timings per input size, warm-up runs apart. */
+export class Samples {
+  private readonly timedRuns = new Map<number, PairRunTimings[]>();
+  private readonly warmRuns = new Map<number, PairRunTimings[]>();
+  finite = true;
 
-async function nodeBackend(which: 'node' | 'web', checkpoint: string, o: Options, extra: { createOnly?: boolean; id?: string; label?: string } = {}): Promise<BackendBenchRun> {
-  const args = [
-    '--runtime', which, '--checkpoint', checkpoint, '--res', o.modes.join(','), '--runs', String(o.runs), '--warmup', String(o.warmup),
-    '--threads', String(o.threads), '--images', IMAGES.map((f) => join(repoRoot, 'public/examples', f)).join(','),
-    ...(extra.createOnly ? ['--create-only'] : []), ...(extra.id ? ['--id', extra.id] : []), ...(extra.label ? ['--label', extra.label] : []),
-  ];
-  return runJsonChild<BackendBenchRun>('scripts/bench/node-backend.ts', args, extra.id ?? (which === 'node' ? 'node-cpu' : 'node-wasm'));
+  add(mode: number, r: { timings: PairRunTimings; finite: boolean }, warmup: boolean): void {
+    const m = warmup ? this.warmRuns : this.timedRuns;
+    m.set(mode, [...(m.get(mode) ?? []), r.timings]);
+    this.finite &&= r.finite;
+  }
+
+  timed(mode: number): PairRunTimings[] {
+    return this.timedRuns.get(mode) ?? [];
+  }
+
+  results(modes: readonly (224 | 512)[], warmup: number): PairBenchResult[] {
+    return modes.filter((m) => this.timed(m).length > 0).map((mode) => {
+      const runs = this.timed(mode);
+      return { mode, inputShape: runs[0].inputShape, warmup, runs, warmupRuns: this.warmRuns.get(mode) ?? [], stages: summarizeRuns(runs), finite: this.finite };
+    });
+  }
 }
+
+const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
 
 interface LocalizeJson {
   resolution: string;
@@ -167,8 +184,10 @@ async function videoRow(checkpoint: string, mode: 224 | 512, o: Options): Promis
     ['--json', '--checkpoint', checkpoint, '--res', String(mode), '--queries', String(o.videoQueries), '--rounds', String(o.videoRounds), '--threads', String(o.threads)],
     `video-${mode}`,
   );
+  // bench-localize writes HxW; the tables write WxH.
+  const [h, w] = r.resolution.split('x');
   return {
-    resolution: r.resolution,
+    resolution: `${w}x${h}`,
     mode: r.mode,
     queriesPerRun: r.queriesPerRun,
     rounds: r.rounds,
@@ -189,7 +208,7 @@ export function readmeSection(report: BenchReport, resultsFile: string): string 
   return [
     README_START,
     `Latest run (${report.date}, \`${report.command}\`, full file: [${resultsFile}](${resultsFile})) on ${machineLine(report.machine)}; ` +
-      `full-size architecture with random weights, medians of ${report.options.runs} runs. Timings on this shared 2-core VM are noisy; the ratios were measured side by side in one run.`,
+      `full-size architecture with random weights, medians of ${report.options.runs} runs. Timings on this shared 2-core VM are noisy (other jobs ran); each ratio comes from rounds that alternated that backend with onnxruntime-node.`,
     '',
     renderTables(report).replace(/^### /gm, '#### '),
     README_END,
@@ -215,7 +234,6 @@ export async function runBench(argv: string[]): Promise<number> {
   const layoutCheck = `${layout.tensors} tensors, ${layout.dtypes.join('/')}, keys and shapes = the official architecture${layout.comparedWith ? ' and keys-reloc3r-full.txt' : ''}`;
   log(`checkpoint: ${checkpoint} (${layoutCheck})`);
   const errors: string[] = [];
-  const backends: BackendBenchRun[] = [];
   const attempt = async <T>(what: string, fn: () => Promise<T>): Promise<T | null> => {
     try {
       return await fn();
@@ -228,25 +246,89 @@ export async function runBench(argv: string[]): Promise<number> {
   };
   const description = 'full-size Reloc3r architecture (ViT-L/16 encoder, 24 blocks; ViT-B decoder, 12 blocks; pose head), ' +
     (o.checkpoint ? 'the given checkpoint' : 'random fp32 weights with the official key layout');
-  if (o.backends.includes('node')) {
-    log('== onnxruntime-node CPU');
-    const r = await attempt('onnxruntime-node CPU', () => nodeBackend('node', checkpoint, o));
-    if (r) backends.push(r);
-  }
+  const images = IMAGES.map((f) => join(repoRoot, 'public/examples', f));
+  const nodeOpts = { repoRoot, images, threads: o.threads, log };
+  const weightFiles = new Map([['fp32.safetensors', checkpoint]]);
+  let host: ChromiumHost | null = null;
+  const chromiumHost = async (): Promise<ChromiumHost> => (host ??= await startChromiumHost(repoRoot, weightFiles, log));
+  const chromiumConfig = (threads: number): BenchConfig => ({
+    id: `chromium-wasm-${threads}t`, label: `Chromium WASM, ${threads} thread${threads > 1 ? 's' : ''}`, backend: 'wasm', computeType: 'float32', threads,
+  });
+  const openChromium = async (config: BenchConfig, weights: string): Promise<SteppedBackend> => {
+    const b = await (await chromiumHost()).open({ config, weights, modelLabel: description });
+    machine.chromium = `Chromium ${b.browserVersion}`;
+    return b;
+  };
+  const contenders: { id: string; label: string; open: () => Promise<SteppedBackend> }[] = [];
   if (o.backends.includes('wasm')) {
-    log('== onnxruntime-web WASM in Node');
-    const r = await attempt('onnxruntime-web WASM (Node)', () => nodeBackend('web', checkpoint, o));
-    if (r) backends.push(r);
+    contenders.push({ id: 'node-wasm', label: 'onnxruntime-web WASM (Node)', open: () => startNodeBackend({ ...nodeOpts, which: 'web', checkpoint, id: 'node-wasm', label: 'onnxruntime-web WASM (Node)' }) });
   }
-  const chromiumOpts = { repoRoot, checkpoint, modelLabel: description, runs: o.runs, warmup: o.warmup, log };
   if (o.backends.includes('chromium')) {
-    log('== Chromium WASM');
-    const r = await attempt('Chromium WASM', () => runChromiumBench({ ...chromiumOpts, modes: o.modes, threads: o.chromiumThreads }));
-    if (r) {
-      machine.chromium = `Chromium ${r.chromium}`;
-      backends.push(...r.runs);
+    for (const t of o.chromiumThreads) {
+      const c = chromiumConfig(t);
+      contenders.push({ id: c.id, label: c.label, open: () => openChromium(c, 'fp32.safetensors') });
     }
   }
+
+  // fp32: onnxruntime-node stays open; every other backend runs alternately with it, round by round, so that
+  // the load of a shared machine hits both sides of each ratio alike.
+  const backends: BackendBenchRun[] = [];
+  const pairedBaseline: Record<string, PairBenchResult[]> = {};
+  const base = o.backends.includes('node')
+    ? await attempt('onnxruntime-node CPU', () => startNodeBackend({ ...nodeOpts, which: 'node', checkpoint, id: 'node-cpu', label: 'onnxruntime-node CPU' }))
+    : null;
+  const baseSamples = new Samples();
+  if (base) {
+    log('== onnxruntime-node CPU: warm-up');
+    for (const mode of o.modes) for (let w = 0; w < o.warmup; w++) baseSamples.add(mode, await base.pair(mode), true);
+  }
+  const rounds = contenders.length === 0 && base ? [{ id: 'node-cpu', label: 'onnxruntime-node CPU', open: async () => null }] : contenders;
+  for (const c of rounds) {
+    log(base && c.id !== 'node-cpu' ? `== ${c.label}, alternating with onnxruntime-node CPU` : `== ${c.label}`);
+    const x = c.id === 'node-cpu' ? null : await attempt(c.label, c.open);
+    if (c.id !== 'node-cpu' && !x) continue;
+    if (x) log(`  ${x.id}: sessions created in ${(x.sessionCreateMs / 1000).toFixed(1)} s`);
+    const mine = new Samples();
+    const theirs = new Samples();
+    let failure: string | undefined;
+    try {
+      for (const mode of o.modes) {
+        if (x) for (let w = 0; w < o.warmup; w++) mine.add(mode, await x.pair(mode), true);
+        for (let k = 0; k < o.runs; k++) {
+          const order = k % 2 === 0 ? [x, base] : [base, x];
+          for (const b of order) {
+            if (!b) continue;
+            const r = await b.pair(mode);
+            (b === base ? theirs : mine).add(mode, r, false);
+            log(`  ${b.id} ${mode}: round ${k + 1}/${o.runs}: pair ${(r.timings.pairMs / 1000).toFixed(2)} s`);
+          }
+        }
+      }
+    } catch (e) {
+      failure = e instanceof Error ? e.message : String(e);
+      log(`${c.label}: ${failure}`);
+    }
+    for (const mode of o.modes) for (const t of theirs.timed(mode)) baseSamples.add(mode, { timings: t, finite: theirs.finite }, false);
+    if (!x) continue;
+    const end = failure ? (x.kill(), null) : await attempt(`${c.label} (finish)`, () => x.finish());
+    backends.push({
+      id: x.id, label: x.label, runtime: x.runtime, backend: x.backend, computeType: 'float32',
+      weightDtypes: end?.weightDtypes ?? x.weightDtypes, threads: x.threads, sessionCreateMs: x.sessionCreateMs,
+      peakMemoryMb: end?.peakMemoryMb ?? null, memoryNote: end?.memoryNote ?? 'not measured', results: mine.results(o.modes, o.warmup),
+      ...(failure ? { error: failure } : {}),
+    });
+    if (base) pairedBaseline[x.id] = theirs.results(o.modes, 0);
+  }
+  if (base) {
+    const end = await attempt('onnxruntime-node CPU (finish)', () => base.finish());
+    backends.unshift({
+      id: base.id, label: base.label, runtime: base.runtime, backend: base.backend, computeType: 'float32', weightDtypes: base.weightDtypes,
+      threads: base.threads, sessionCreateMs: base.sessionCreateMs, peakMemoryMb: end?.peakMemoryMb ?? null,
+      memoryNote: end?.memoryNote ?? 'not measured', results: baseSamples.results(o.modes, o.warmup),
+    });
+  }
+
+  // fp16 checkpoint with fp32 compute (cast folded at load): session creation and memory, one backend at a time.
   const fp16: BackendBenchRun[] = [];
   let fp16Source: string | null = null;
   if (o.fp16) {
@@ -254,22 +336,28 @@ export async function runBench(argv: string[]): Promise<number> {
     const made = await attempt('fp16 checkpoint', async () => ensureFp16Checkpoint(repoRoot, checkpoint, log, benchCacheDir()));
     if (made) {
       fp16Source = made.how;
-      const opts = { ...o, runs: 1, warmup: 0 };
-      if (o.backends.includes('node')) {
-        const r = await attempt('fp16 onnxruntime-node', () => nodeBackend('node', made.file, opts, { createOnly: true, id: 'node-cpu-f16', label: 'onnxruntime-node CPU' }));
-        if (r) fp16.push(r);
-      }
-      if (o.backends.includes('wasm')) {
-        const r = await attempt('fp16 onnxruntime-web', () => nodeBackend('web', made.file, opts, { createOnly: true, id: 'node-wasm-f16', label: 'onnxruntime-web WASM (Node)' }));
-        if (r) fp16.push(r);
-      }
+      weightFiles.set('fp16.safetensors', made.file);
+      const openers: { label: string; open: () => Promise<SteppedBackend> }[] = [];
+      if (o.backends.includes('node')) openers.push({ label: 'onnxruntime-node CPU', open: () => startNodeBackend({ ...nodeOpts, which: 'node', checkpoint: made.file, id: 'node-cpu-f16', label: 'onnxruntime-node CPU' }) });
+      if (o.backends.includes('wasm')) openers.push({ label: 'onnxruntime-web WASM (Node)', open: () => startNodeBackend({ ...nodeOpts, which: 'web', checkpoint: made.file, id: 'node-wasm-f16', label: 'onnxruntime-web WASM (Node)' }) });
       if (o.backends.includes('chromium')) {
-        const threads = o.chromiumThreads[0];
-        const r = await attempt('fp16 Chromium', () => runChromiumBench({ ...chromiumOpts, checkpoint: made.file, modes: [], threads: [threads] }));
-        if (r) fp16.push(...r.runs.map((x) => ({ ...x, id: `${x.id}-f16` })));
+        const c = chromiumConfig(o.chromiumThreads[0]);
+        openers.push({ label: c.label, open: () => openChromium({ ...c, id: `${c.id}-f16` }, 'fp16.safetensors') });
+      }
+      for (const op of openers) {
+        const b = await attempt(`fp16 ${op.label}`, op.open);
+        const end = b ? await attempt(`fp16 ${op.label} (finish)`, () => b.finish()) : null;
+        if (b && end) {
+          fp16.push({
+            id: b.id, label: b.label, runtime: b.runtime, backend: b.backend, computeType: 'float32', weightDtypes: end.weightDtypes ?? b.weightDtypes,
+            threads: b.threads, sessionCreateMs: b.sessionCreateMs, peakMemoryMb: end.peakMemoryMb, memoryNote: end.memoryNote, results: [],
+          });
+        }
       }
     }
   }
+  await (host as ChromiumHost | null)?.close();
+
   const video: VideoBenchRow[] = [];
   if (o.video) {
     if (!existsSync(join(repoRoot, 'scripts/bench-localize.ts'))) {
@@ -294,11 +382,13 @@ export async function runBench(argv: string[]): Promise<number> {
     images: IMAGES.map((f) => `public/examples/${f}`),
     options: { modes: o.modes, runs: o.runs, warmup: o.warmup, threads: o.threads, chromiumThreads: o.chromiumThreads, backends: o.backends },
     backends,
+    pairedBaseline,
     fp16,
     fp16Source,
     video,
     errors,
     wallSeconds: (performance.now() - t0) / 1000,
+    loadAverageEnd: machineInfo(repoRoot).loadAverage,
   };
   return writeReport(report, o, join(o.out, `bench-${date}${o.quick ? '-quick' : ''}`));
 }

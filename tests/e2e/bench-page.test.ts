@@ -91,7 +91,7 @@ describe('benchmark page', () => {
     }
   });
 
-  it('creates WebGPU sessions through the page API (window.reloc3rBench.run, what npm run bench drives)', async () => {
+  it('creates WebGPU sessions through the page API (window.reloc3rBench.run)', async () => {
     const r = await session.page.evaluate(() =>
       window.reloc3rBench!.run({
         model: { kind: 'random-small' },
@@ -105,6 +105,26 @@ describe('benchmark page', () => {
     expect(r.runs[0]).toMatchObject({ id: 'webgpu-fp32', backend: 'webgpu', runtime: 'onnxruntime-web', results: [] });
     expect(r.runs[0].error).toBeUndefined();
     expect(r.runs[0].sessionCreateMs).toBeGreaterThan(0);
+  });
+
+  it('runs pair by pair through open / pair / finish (what npm run bench drives)', async () => {
+    const out = await session.page.evaluate(async () => {
+      const api = window.reloc3rBench!;
+      const opened = await api.open({ kind: 'random-small' }, { id: 'wasm-1t', label: 'WASM fp32, 1 thread', backend: 'wasm', computeType: 'float32', threads: 1 });
+      const a = await api.pair(opened.handle, 224);
+      const b = await api.pair(opened.handle, 512);
+      const run = await api.finish(opened.handle);
+      const again = await api.pair(opened.handle, 224).then(() => 'ran', (e: Error) => e.message);
+      return { opened, a, b, run, again };
+    });
+    expect(out.opened.sessionCreateMs).toBeGreaterThan(0);
+    expect(out.opened.modelLabel).toContain('random weights, small golden architecture');
+    expect([out.a.finite, out.b.finite]).toEqual([true, true]);
+    expect(out.a.timings.inputShape).toEqual([224, 224]);
+    expect(out.b.timings.inputShape).toEqual([384, 512]);
+    expect(out.b.timings.pairMs).toBeGreaterThan(0);
+    expect(out.run).toMatchObject({ id: 'wasm-1t', weightDtypes: ['F32'], results: [] });
+    expect(out.again).toMatch(/no open benchmark session/);
   });
 
   it('made no request off 127.0.0.1 and logged no errors', () => {

@@ -66,6 +66,10 @@ async function runJob(job: BenchJob): Promise<void> {
     partial.weightDtypes = model.info.weightDtypes;
     post({ type: 'created', sessionCreateMs: partial.sessionCreateMs });
     if (m.weights.kind === 'blob') URL.revokeObjectURL(url);
+    if (job.stepwise) {
+      stepModel = { model, job, run: partial };
+      return;
+    }
     for (const mode of job.modes) {
       const result: PairBenchResult = await benchPair({
         model,
@@ -88,7 +92,25 @@ async function runJob(job: BenchJob): Promise<void> {
   }
 }
 
+/** Stepwise jobs keep their model here between 'pair' requests. */
+let stepModel: { model: Reloc3rModel; job: BenchJob; run: BackendBenchRun } | null = null;
+
+async function stepPair(mode: 224 | 512): Promise<void> {
+  if (!stepModel) return post({ type: 'error', message: 'pair requested before the sessions exist', run: null });
+  const { model, job, run } = stepModel;
+  try {
+    const r = await benchPair({ model, mode, runs: 1, warmup: 0, decode: (i) => decodeImageBlob(job.images[i]) });
+    post({ type: 'pair-done', timings: r.runs[0], finite: r.finite });
+  } catch (e) {
+    post({ type: 'error', message: `${run.label}: ${messageOf(e)}`, run });
+  }
+}
+
 scope.onmessage = (ev: MessageEvent<BenchWorkerRequest>) => {
-  if (ev.data.type === 'run') void runJob(ev.data.job);
+  const req = ev.data;
+  if (req.type === 'run') void runJob(req.job);
+  else if (req.type === 'pair') void stepPair(req.mode);
+  // The sessions stay alive: the page measures memory, then terminates this worker.
+  else if (req.type === 'finish' && stepModel) post({ type: 'done', run: stepModel.run });
 };
 scope.addEventListener('unhandledrejection', (ev) => post({ type: 'error', message: messageOf(ev.reason), run: null }));

@@ -5,16 +5,27 @@
  */
 import './bench.css';
 import { h, setChildren, setText } from '../ui/dom.ts';
-import { sizeLabel, type BackendBenchRun } from '../../src/model/bench-stages.ts';
+import { sizeLabel, type BackendBenchRun, type PairRunTimings } from '../../src/model/bench-stages.ts';
 import { adapterInfo, adapterSummary, type AdapterInfo, type GpuForInfo } from './adapter-info.ts';
-import { cachedModels, randomModelBytes, type ModelChoice } from './models.ts';
+import { cachedModels, prepareModel, randomModelBytes, type ModelChoice } from './models.ts';
 import type { BenchConfig } from './protocol.ts';
-import { BenchCancelled, runPlan, type BenchEnvironment, type BenchPageReport, type BenchPlan, type RunnerEvent } from './runner.ts';
+import { BenchCancelled, examplePair, openStepSession, runPlan, type BenchEnvironment, type BenchPageReport, type BenchPlan, type RunnerEvent, type StepSession } from './runner.ts';
 import { TABLE_COLUMNS, tableRows } from './table.ts';
+
+/** What a driver (npm run bench, through playwright) calls; handles stand for open StepSessions. */
+export interface BenchPageApi {
+  environment: BenchEnvironment;
+  run(plan: BenchPlan): Promise<BenchPageReport>;
+  lastReport: BenchPageReport | null;
+  /** Prepares the model and creates one configuration's sessions in a fresh worker. */
+  open(model: ModelChoice, config: BenchConfig): Promise<{ handle: number; sessionCreateMs: number; modelLabel: string }>;
+  pair(handle: number, mode: 224 | 512): Promise<{ timings: PairRunTimings; finite: boolean }>;
+  finish(handle: number): Promise<BackendBenchRun>;
+}
 
 declare global {
   interface Window {
-    reloc3rBench?: { environment: BenchEnvironment; run(plan: BenchPlan): Promise<BenchPageReport>; lastReport: BenchPageReport | null };
+    reloc3rBench?: BenchPageApi;
   }
 }
 
@@ -204,7 +215,31 @@ async function start(root: HTMLElement): Promise<void> {
       exportButton.disabled = report === null;
     }
   };
-  const api = { environment, run, lastReport: null as BenchPageReport | null };
+  const sessions = new Map<number, StepSession>();
+  let nextHandle = 1;
+  const session = (handle: number): StepSession => {
+    const s = sessions.get(handle);
+    if (!s) throw new Error(`no open benchmark session ${handle}`);
+    return s;
+  };
+  const api: BenchPageApi = {
+    environment,
+    run,
+    lastReport: null,
+    async open(choice, config) {
+      const model = await prepareModel(choice, (message) => console.info(`[bench] ${message}`));
+      const s = await openStepSession(model, config, await examplePair(), { onEvent });
+      const handle = nextHandle++;
+      sessions.set(handle, s);
+      return { handle, sessionCreateMs: s.sessionCreateMs, modelLabel: model.label };
+    },
+    pair: async (handle, mode) => session(handle).pair(mode),
+    async finish(handle) {
+      const run = await session(handle).finish();
+      sessions.delete(handle);
+      return run;
+    },
+  };
   window.reloc3rBench = api;
 
   const planFromForm = (): BenchPlan => {

@@ -3,7 +3,7 @@
  * terminated, so every configuration starts from a fresh ORT instance (its own WASM thread count, no memory left
  * over from the one before).
  */
-import type { BackendBenchRun, PairBenchProgress } from '../../src/model/bench-stages.ts';
+import type { BackendBenchRun, PairBenchProgress, PairRunTimings } from '../../src/model/bench-stages.ts';
 import type { Reloc3rConfig } from '../../src/model/config.ts';
 
 /** The weights as the worker gets them: a Blob (generated, cached or opened here) or a URL ORT fetches itself. */
@@ -37,9 +37,17 @@ export interface BenchJob {
   warmup: number;
   /** The encoded image pair (decoded in the worker, as the app does). */
   images: [Blob, Blob];
+  /**
+   * Stepwise: after creating the sessions, run one pair per 'pair' request (a driver interleaves backends round
+   * by round) until 'finish'; `modes`, `runs` and `warmup` are then unused.
+   */
+  stepwise?: boolean;
 }
 
-export type BenchWorkerRequest = { type: 'run'; job: BenchJob };
+export type BenchWorkerRequest =
+  | { type: 'run'; job: BenchJob }
+  | { type: 'pair'; mode: 224 | 512 }
+  | { type: 'finish' };
 
 export type BenchWorkerEvent =
   | { type: 'status'; message: string }
@@ -47,5 +55,7 @@ export type BenchWorkerEvent =
   | { type: 'progress'; mode: 224 | 512; progress: PairBenchProgress }
   /** One resolution finished: the run so far (for a live table). */
   | { type: 'partial'; run: BackendBenchRun }
+  /** Stepwise: one pair's timings. */
+  | { type: 'pair-done'; timings: PairRunTimings; finite: boolean }
   | { type: 'done'; run: BackendBenchRun }
   | { type: 'error'; message: string; run: BackendBenchRun | null };

@@ -3,11 +3,11 @@
  * then each backend configuration runs in a fresh worker, which is terminated after its memory is read. Produces
  * the report the page shows and exports (BenchPageReport), and reports progress as it goes.
  */
-import type { BackendBenchRun, PairBenchProgress } from '../../src/model/bench-stages.ts';
+import type { BackendBenchRun, PairBenchProgress, PairRunTimings } from '../../src/model/bench-stages.ts';
 import type { Reloc3rConfig } from '../../src/model/config.ts';
 import type { AdapterInfo } from './adapter-info.ts';
 import { prepareModel, type ModelChoice } from './models.ts';
-import type { BenchConfig, BenchModel, BenchWorkerEvent } from './protocol.ts';
+import type { BenchConfig, BenchJob, BenchModel, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
 
 export const REPORT_KIND = 'reloc3r-bench-page';
 
@@ -150,6 +150,91 @@ function runInWorker(
     };
     worker.postMessage({ type: 'run', job: { model, config, modes: plan.modes, runs: plan.runs, warmup: plan.warmup, images } });
   });
+}
+
+/** A backend configuration held open in its worker, one pair per call (for drivers that interleave backends). */
+export interface StepSession {
+  readonly config: BenchConfig;
+  readonly sessionCreateMs: number;
+  readonly weightDtypes: string[];
+  pair(mode: 224 | 512): Promise<{ timings: PairRunTimings; finite: boolean }>;
+  /** Reads memory (a snapshot requested when the sessions were created), then terminates the worker. */
+  finish(): Promise<BackendBenchRun>;
+  /** Terminates the worker at once. */
+  close(): void;
+}
+
+export function openStepSession(
+  model: BenchModel,
+  config: BenchConfig,
+  images: [Blob, Blob],
+  options: Pick<RunnerOptions, 'onEvent' | 'createWorker'> = {},
+): Promise<StepSession> {
+  const worker = (options.createWorker ?? defaultWorker)();
+  let pending: { resolve: (e: BenchWorkerEvent) => void; reject: (e: Error) => void } | null = null;
+  const request = (msg: BenchWorkerRequest): Promise<BenchWorkerEvent> =>
+    new Promise((resolve, reject) => {
+      if (pending) return reject(new Error(`${config.label}: one request at a time`));
+      pending = { resolve, reject };
+      worker.postMessage(msg);
+    });
+  const settle = (fn: (p: NonNullable<typeof pending>) => void): void => {
+    const p = pending;
+    pending = null;
+    if (p) fn(p);
+  };
+  let memory: Promise<number | null> = Promise.resolve(null);
+  worker.onerror = (ev) => {
+    ev.preventDefault();
+    settle((p) => p.reject(new Error(`${config.label}: the benchmark worker failed: ${ev.message || 'could not load its script'}`)));
+  };
+  worker.onmessage = (ev: MessageEvent<BenchWorkerEvent>) => {
+    const e = ev.data;
+    if (e.type === 'status') options.onEvent?.({ type: 'status', message: e.message });
+    else if (e.type === 'created') {
+      memory = measurePageMemoryMb(120_000);
+      settle((p) => p.resolve(e));
+    } else if (e.type === 'pair-done' || e.type === 'done') settle((p) => p.resolve(e));
+    else if (e.type === 'error') settle((p) => p.reject(new Error(e.message)));
+  };
+  const job: BenchJob = { model, config, modes: [], runs: 1, warmup: 0, images, stepwise: true };
+  return request({ type: 'run', job }).then(
+    (created) => {
+      if (created.type !== 'created') throw new Error(`${config.label}: unexpected ${created.type}`);
+      let weightDtypes: string[] = [];
+      return {
+        config,
+        sessionCreateMs: created.sessionCreateMs,
+        get weightDtypes() {
+          return weightDtypes;
+        },
+        async pair(mode) {
+          const e = await request({ type: 'pair', mode });
+          if (e.type !== 'pair-done') throw new Error(`${config.label}: unexpected ${e.type}`);
+          return { timings: e.timings, finite: e.finite };
+        },
+        async finish() {
+          const e = await request({ type: 'finish' });
+          if (e.type !== 'done') throw new Error(`${config.label}: unexpected ${e.type}`);
+          weightDtypes = e.run.weightDtypes;
+          const mb = await Promise.race([memory, new Promise<null>((r) => setTimeout(() => r(null), 3000))]);
+          worker.terminate();
+          return {
+            ...e.run,
+            peakMemoryMb: mb,
+            memoryNote: mb === null ? 'not measured (measureUserAgentSpecificMemory unavailable or not ready)' : 'page + worker JS/WASM memory snapshot (measureUserAgentSpecificMemory)',
+          };
+        },
+        close() {
+          worker.terminate();
+        },
+      };
+    },
+    (err: unknown) => {
+      worker.terminate();
+      throw err;
+    },
+  );
 }
 
 /** Runs every configuration of the plan in turn; a configuration that fails is recorded with its error and the rest still run. */
