@@ -6,7 +6,7 @@ import { afterEach, beforeEach, describe, expect, it } from 'vitest';
 import { convertCheckpointToFp16, memoryByteWriter } from '../src/model/convert-fp16.ts';
 import { NodeWeightsCache } from '../src/model/weights/cache-node.ts';
 import type { ModelManifest } from '../src/model/weights/cache.ts';
-import { cacheFp16Copy } from '../src/model/weights/fp16-cache.ts';
+import { cacheFp16Copy, fp16CopyId, fp16CopySourceOf } from '../src/model/weights/fp16-cache.ts';
 import { readWeightIndex } from '../src/model/weights/tensor-index.ts';
 import { readGolden } from './support/small-model.ts';
 
@@ -77,5 +77,14 @@ describe('cacheFp16Copy', () => {
     expect(await cache.fileSize('mine-cancelled', 'model.safetensors')).toBeNull();
     await expect(cacheFp16Copy(cache, 'absent')).rejects.toThrow(/absent is not in the cache/);
     await expect(cacheFp16Copy(cache, 'mine', { targetModel: 'mine' })).rejects.toThrow(/own model id/);
+  });
+});
+
+describe('fp16 copy ids', () => {
+  it('<model>-fp16 and back; other ids are no copies', () => {
+    expect(fp16CopyId('Reloc3r-512')).toBe('Reloc3r-512-fp16');
+    expect(fp16CopySourceOf('Reloc3r-512-fp16')).toBe('Reloc3r-512');
+    expect(fp16CopySourceOf('Reloc3r-512')).toBeNull();
+    expect(fp16CopySourceOf('-fp16')).toBeNull();
   });
 });

@@ -1,13 +1,15 @@
 /**
  * The "Model" card: pick Reloc3r-224 / Reloc3r-512 / a local checkpoint, download or load it (progress bar with
  * bytes, %, speed, ETA; cancel), where the weights come from (persisted server URL), backend and precision
- * preferences, and what the weights cache holds (size, remove).
+ * preferences, and what the weights cache holds (size, remove; fp16 copies `<model>-fp16` are entries of their own).
  */
 import { MODEL_CATALOG, MODEL_IDS, isModelId, type ModelId } from '../../src/model/weights/catalog.ts';
+import { fp16CopyId, fp16CopySourceOf } from '../../src/model/weights/fp16-cache.ts';
 import type { Actions } from '../actions.ts';
 import { formatBytes, formatEta, formatSpeed } from '../format.ts';
 import { normalizeServerUrl, type ModelChoice } from '../settings.ts';
 import type { AppState, Store } from '../state.ts';
+import { chooseBackend } from '../worker/backend-select.ts';
 import type { BackendPreference, DtypePreference } from '../worker/protocol.ts';
 import { h, setChildren, setText, show, uniqueId } from './dom.ts';
 
@@ -95,6 +97,7 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
   const dtypeId = uniqueId('dtype');
   dtypeSelect.id = dtypeId;
   const capsText = h('p', { class: 'hint', 'data-testid': 'capabilities' });
+  const fp16Hint = h('p', { class: 'hint', 'data-testid': 'fp16-hint' });
   const settings = h('details', { class: 'settings' },
     h('summary', {}, 'Settings'),
     h('div', { class: 'field' }, h('label', { for: serverId }, 'Model server URL'), serverInput),
@@ -102,6 +105,7 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
     h('div', { class: 'field-row' },
       h('div', { class: 'field' }, h('label', { for: backendId }, 'Backend'), backendSelect),
       h('div', { class: 'field' }, h('label', { for: dtypeId }, 'Precision'), dtypeSelect)),
+    fp16Hint,
     capsText,
   );
 
@@ -134,16 +138,25 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
     const catalog = isModelId(choice) ? (choice as ModelId) : null;
     show(localRow, choice === 'local');
     const entry = catalog ? cache?.entries.find((e) => e.model === catalog) : undefined;
+    // fp16 (WebGPU with shader-f16 only) loads the half-size copy `<model>-fp16`, made once from the fp32 file.
+    const fp16Load = capabilities ? chooseBackend(capabilities.webgpu, st.backend, st.dtype).dtype === 'fp16' : false;
+    const copy = catalog && fp16Load ? cache?.entries.find((e) => e.model === fp16CopyId(catalog)) : undefined;
     const loading = model.loading;
     show(loadButton, catalog !== null && loading === null);
     if (catalog) {
       const isLoaded = model.loaded?.model === catalog && model.loaded.source === 'catalog';
       setText(loadButton,
         isLoaded ? `Reload ${catalog}`
-          : entry?.complete ? `Load ${catalog}`
+          : entry?.complete || copy?.complete ? `Load ${catalog}`
             : entry ? `Resume download of ${catalog}`
               : `Download ${catalog} (${formatBytes(MODEL_CATALOG[catalog].approxBytes)})`);
     }
+    show(fp16Hint, st.dtype === 'fp16');
+    setText(fp16Hint, choice === 'local'
+      ? "fp16 with a local file uses the file's own weights: an fp32 file is cast to fp16 when the model loads (more memory). Open an fp16 file (reloc3r convert-fp16) for half the size."
+      : fp16Load
+        ? copy?.complete ? `fp16 loads the cached half-size copy ${copy.model}.` : 'fp16 converts the model once into a half-size copy in the weights cache, then loads that.'
+        : 'fp16 needs WebGPU with shader-f16; this load will use fp32.');
     loadButton.disabled = loading !== null;
     fileLabel.classList.toggle('disabled', loading !== null);
     fileInput.disabled = loading !== null;
@@ -152,6 +165,7 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
     show(progressBox, loading !== null);
     if (loading) {
       setText(stageText, loading.queued ? `Waiting for the current job… (${loading.label})` : loading.stageText);
+      progress.setAttribute('aria-label', loading.stage === 'convert-fp16' ? 'fp16 conversion progress' : 'Download progress');
       const d = loading.download;
       show(progress, d !== null);
       if (d) {
@@ -175,7 +189,7 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
       const whence = L.source === 'catalog' ? (L.fromCache ? 'from the cache' : `downloaded ${formatBytes(L.downloadedBytes)}`) : 'local file';
       setChildren(loadedText,
         h('span', { class: 'dot ok', 'aria-hidden': 'true' }),
-        h('span', {}, h('strong', {}, L.label), ` ready on ${backend}, ${L.dtype} · ${whence} · ${formatBytes(L.weightsBytes)} ${L.weightsFormat}`),
+        h('span', {}, h('strong', {}, L.label), ` ready on ${backend}, ${L.dtype} · ${whence} · ${formatBytes(L.weightsBytes)} ${L.weightsFormat}${L.fp16Copy ? ` (fp16 copy ${L.fp16Copy})` : ''}`),
         L.fallbackReason ? h('div', { class: 'hint', 'data-testid': 'fallback-reason' }, `Why: ${L.fallbackReason}`) : null,
       );
     } else {
@@ -190,13 +204,16 @@ export function modelPanel(store: Store<AppState>, actions: Actions): HTMLElemen
 
     if (cache !== prev?.cache || loading !== prev?.model.loading) {
       const busyModel = loading?.label;
-      setChildren(cacheList, ...(cache?.entries ?? []).map((e) =>
-        h('li', {},
-          h('span', {}, h('strong', {}, e.model), ` ${formatBytes(e.bytes)}${e.complete ? '' : ' (partial download)'}`),
+      setChildren(cacheList, ...(cache?.entries ?? []).map((e) => {
+        const copyOf = fp16CopySourceOf(e.model);
+        const copyNote = copyOf && isModelId(copyOf) ? ` · fp16 copy of ${copyOf}` : '';
+        return h('li', {},
+          h('span', {}, h('strong', {}, e.model), ` ${formatBytes(e.bytes)}${e.complete ? '' : copyNote ? ' (partial conversion)' : ' (partial download)'}${copyNote}`),
           h('button', {
-            type: 'button', class: 'small', 'aria-label': `Remove ${e.model} from the cache`, disabled: busyModel === e.model,
+            type: 'button', class: 'small', 'aria-label': `Remove ${e.model} from the cache`, disabled: busyModel !== undefined && (busyModel === e.model || busyModel === copyOf),
             onclick: () => actions.removeCached(e.model),
-          }, 'Remove'))));
+          }, 'Remove'));
+      }));
       if (!cache) setText(cacheSummary, 'Reading the cache…');
       else if (cache.entries.length === 0) setText(cacheSummary, 'Nothing cached yet: a downloaded model stays here and works offline.');
       else {

@@ -21,7 +21,7 @@ import { chooseBackend, probeWebGpu, wasmThreadCount, type GpuLike } from './bac
 import { decodeForRun, inspectImage, networkInputBitmap, preprocessForRun } from './images.ts';
 import { JobCancelled, JobQueue, type JobContext, type JobOutcome } from './job-queue.ts';
 import { FrameRequests, LocalizeFrameError, runLocalizeJob } from './localize-job.ts';
-import { ModelSourceError, resolveCatalogModel, resolveLocalFiles, type ResolvedCheckpoint } from './model-source.ts';
+import { fp16ProgressInfo, ModelSourceError, resolveForLoad, type ResolvedCheckpoint } from './model-source.ts';
 import type {
   Capabilities,
   DownloadInfo,
@@ -113,25 +113,31 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
   const caps = await capabilities();
   const choice = chooseBackend(caps.webgpu, req.backend, req.dtype);
   const id = req.requestId;
-  let resolved: ResolvedCheckpoint;
-  if (req.source.kind === 'catalog') {
-    const { model, server } = req.source;
-    progress(id, 'download', `Looking for ${model} in the cache…`);
-    resolved = await resolveCatalogModel(model, server, await cache(), {
-      signal: ctx.signal,
-      onProgress: (p) => {
-        const info: DownloadInfo = {
-          file: p.file, loaded: p.loaded, total: p.total, percent: p.percent, bytesPerSecond: p.bytesPerSecond,
-          etaSeconds: p.etaSeconds, resumedFrom: p.resumedFrom, attempt: p.attempt, done: p.done,
-        };
-        const resumed = p.resumedFrom > 0 ? ` (resumed at ${fmtMB(p.resumedFrom)})` : '';
-        progress(id, 'download', `Downloading ${model} ${p.file}${resumed}`, info);
-      },
-    });
-  } else {
-    progress(id, 'read-checkpoint', 'Reading the checkpoint header…');
-    resolved = await resolveLocalFiles(req.source.files);
-  }
+  const label = req.source.kind === 'catalog' ? req.source.model : 'the checkpoint';
+  if (req.source.kind === 'catalog') progress(id, 'download', `Looking for ${label}${choice.dtype === 'fp16' ? ' (fp16 copy)' : ''} in the cache…`);
+  else progress(id, 'read-checkpoint', 'Reading the checkpoint header…');
+  let convertStart: number | null = null;
+  let lastConvertPost = 0;
+  // choice.dtype 'fp16' (WebGPU with shader-f16 only) loads the cache's half-size fp16 copy of a catalog model.
+  const resolved: ResolvedCheckpoint = await resolveForLoad(req.source, choice.dtype, {
+    cache,
+    signal: ctx.signal,
+    onConvertProgress: (p) => {
+      const now = performance.now();
+      convertStart ??= now;
+      if (p.tensor !== null && now - lastConvertPost < 150 && p.tensorsDone > 0) return;
+      lastConvertPost = now;
+      progress(id, 'convert-fp16', `Converting ${label} to a half-size fp16 copy (once; later fp16 loads use it)…`, fp16ProgressInfo(p, now - convertStart));
+    },
+    onProgress: (p) => {
+      const info: DownloadInfo = {
+        file: p.file, loaded: p.loaded, total: p.total, percent: p.percent, bytesPerSecond: p.bytesPerSecond,
+        etaSeconds: p.etaSeconds, resumedFrom: p.resumedFrom, attempt: p.attempt, done: p.done,
+      };
+      const resumed = p.resumedFrom > 0 ? ` (resumed at ${fmtMB(p.resumedFrom)})` : '';
+      progress(id, 'download', `Downloading ${p.model} ${p.file}${resumed}`, info);
+    },
+  });
   try {
     ctx.checkpoint();
     if (current) {
@@ -150,7 +156,8 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       model = await createModel(resolved, backend, dtype);
     } catch (e) {
       if (backend !== 'webgpu' || e instanceof CheckpointError || e instanceof ConfigError) throw e;
-      const why = `WASM because creating the WebGPU session failed (${messageOf(e).split('\n')[0]})`;
+      const upcast = resolved.fp16Copy ? `; fp32 compute on the weights of the fp16 copy ${resolved.fp16Copy.model}` : '';
+      const why = `WASM because creating the WebGPU session failed (${messageOf(e).split('\n')[0]})${upcast}`;
       reason = reason ? `${reason}; ${why}` : why;
       backend = 'wasm';
       dtype = 'fp32';
@@ -178,6 +185,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       notices: resolved.notices,
       sessionMs: performance.now() - t0,
       downloadedBytes: resolved.downloadedBytes,
+      ...(resolved.fp16Copy ? { fp16Copy: resolved.fp16Copy.model } : {}),
     };
     current = { model, info };
     return info;

@@ -3,15 +3,25 @@
  * ArrayBuffer: the architecture (config.json or the official defaults), the tensor index (read with small range
  * reads) and a `blob:` URL of the weights file that ORT fetches itself.
  * - catalog: ensureModel (cache hit = no request; else resumable download with progress) + the cache's blob URL;
- * - files: a local model.safetensors or legacy .pth the user opened, with an optional config.json beside it.
+ *   with fp16 weights, the cache's half-size `<model>-fp16` copy instead, converted once from the cached fp32 file
+ *   (downloaded first if needed) when it is missing, so ORT never holds fp32 weights plus their fp16 casts;
+ * - files: a local model.safetensors or legacy .pth the user opened, with an optional config.json beside it; it is
+ *   used in its own dtype (with fp16 compute an fp32 file is cast at load, which a notice says).
  * Worker-safe (no DOM).
  */
+import type { Fp16Progress } from '../../src/model/convert-fp16.ts';
 import { DEFAULT_RELOC3R_CONFIG, parseReloc3rConfig, type Reloc3rConfig } from '../../src/model/config.ts';
-import type { BrowserWeightsCache } from '../../src/model/weights/cache-browser.ts';
+import type { OrtWeightsData } from '../../src/model/weights/cache-browser.ts';
+import type { WeightsCache } from '../../src/model/weights/cache.ts';
 import { MODEL_CATALOG, modelBaseUrl, type ModelId, type ModelSource } from '../../src/model/weights/catalog.ts';
-import { ensureModel, type ModelProgress } from '../../src/model/weights/ensure-model.ts';
+import { ensureModel, loadCachedEntry, type CachedEntry, type ModelProgress } from '../../src/model/weights/ensure-model.ts';
+import { WeightsError } from '../../src/model/weights/errors.ts';
+import { cacheFp16Copy, fp16CopyId } from '../../src/model/weights/fp16-cache.ts';
 import { readWeightIndex, type WeightIndex } from '../../src/model/weights/tensor-index.ts';
-import type { ModelServer } from './protocol.ts';
+import type { DownloadInfo, ModelServer, ModelSourceSpec } from './protocol.ts';
+
+/** Which weights a load asks for: the checkpoint as it is, or (catalog models) the cache's fp16 copy. */
+export type WeightsChoice = 'fp32' | 'fp16';
 
 export interface ResolvedCheckpoint {
   label: string;
@@ -29,6 +39,8 @@ export interface ResolvedCheckpoint {
   imageSize: 224 | 512 | null;
   notices: string[];
   downloadedBytes: number;
+  /** The cache's fp16 copy that holds the weights (`converted`: made by this load), or null. */
+  fp16Copy: { model: string; converted: boolean } | null;
 }
 
 export class ModelSourceError extends Error {
@@ -53,19 +65,69 @@ function configFromJson(json: unknown): { config: Reloc3rConfig; configFrom: 'co
 export interface CatalogOptions {
   signal?: AbortSignal;
   onProgress?: (p: ModelProgress) => void;
+  /** 'fp16': the cache's `<model>-fp16` copy, converted once when missing; default 'fp32' (the file as downloaded). */
+  weights?: WeightsChoice;
+  /** Progress of that one-time fp16 conversion. */
+  onConvertProgress?: (p: Fp16Progress) => void;
+}
+
+/** What the catalog path needs of the weights cache (the app's BrowserWeightsCache; tests may pass another). */
+export interface CatalogCache extends WeightsCache {
+  weightsForOrt(model: string): Promise<OrtWeightsData>;
+}
+
+interface CatalogEntry {
+  /** Cache id of the entry whose weights are loaded. */
+  id: string;
+  entry: CachedEntry;
+  fromCache: boolean;
+  downloadedBytes: number;
+  notices: string[];
+  fp16Copy: ResolvedCheckpoint['fp16Copy'];
+}
+
+async function ensureCatalogEntry(model: ModelId, source: ModelSource, cache: CatalogCache, options: CatalogOptions): Promise<CatalogEntry> {
+  const ensure = async () => {
+    const ensured = await ensureModel(model, cache, { source, signal: options.signal, onProgress: options.onProgress, progressIntervalMs: 150 });
+    return { ensured, downloadedBytes: ensured.downloads.reduce((s, d) => s + d.size, 0) };
+  };
+  if (options.weights !== 'fp16') {
+    const { ensured, downloadedBytes } = await ensure();
+    return { id: model, entry: ensured, fromCache: ensured.fromCache, downloadedBytes, notices: ensured.notice ? [ensured.notice] : [], fp16Copy: null };
+  }
+  const id = fp16CopyId(model);
+  const hit = await loadCachedEntry(id, cache);
+  // A complete copy is enough: the fp32 file is not needed (it may have been removed from the cache).
+  if (hit) return { id, entry: hit, fromCache: true, downloadedBytes: 0, notices: [], fp16Copy: { model: id, converted: false } };
+  const { ensured, downloadedBytes } = await ensure();
+  const make = async (): Promise<{ entry: CachedEntry; converted: boolean }> => {
+    const again = await loadCachedEntry(id, cache); // another tab may have made it meanwhile
+    if (again) return { entry: again, converted: false };
+    await cacheFp16Copy(cache, model, { targetModel: id, signal: options.signal, onProgress: options.onConvertProgress });
+    const made = await loadCachedEntry(id, cache);
+    if (!made) throw new WeightsError('storage', `the fp16 copy ${id} could not be read back from the cache after the conversion`);
+    return { entry: made, converted: true };
+  };
+  const { entry, converted } = cache.withLock ? await cache.withLock(id, make, options.signal) : await make();
+  const notices = ensured.notice ? [ensured.notice] : [];
+  if (converted) {
+    const mb = (entry.manifest.files.find((f) => f.name === entry.manifest.weightsFile)?.size ?? 0) / 1e6;
+    notices.push(`${model} was converted once to a half-size fp16 copy (${id}, ${mb.toFixed(0)} MB) in the weights cache; fp16 loads use it from now on`);
+  }
+  return { id, entry, fromCache: ensured.fromCache, downloadedBytes, notices, fp16Copy: { model: id, converted } };
 }
 
 export async function resolveCatalogModel(
   model: ModelId,
   server: ModelServer,
-  cache: BrowserWeightsCache,
+  cache: CatalogCache,
   options: CatalogOptions = {},
 ): Promise<ResolvedCheckpoint> {
   const source = modelSourceOf(server);
-  const ensured = await ensureModel(model, cache, { source, signal: options.signal, onProgress: options.onProgress, progressIntervalMs: 150 });
-  const { config, configFrom } = configFromJson(ensured.config);
-  const weights = await cache.weightsForOrt(model);
-  const notices = ensured.notice ? [ensured.notice] : [];
+  const got = await ensureCatalogEntry(model, source, cache, options);
+  const { config, configFrom } = configFromJson(got.entry.config);
+  const weights = await cache.weightsForOrt(got.id);
+  const notices = [...got.notices];
   if (configFrom === 'defaults') notices.push('the repo has no config.json: the official Reloc3r architecture is assumed');
   return {
     label: model,
@@ -73,16 +135,46 @@ export async function resolveCatalogModel(
     model,
     config,
     configFrom,
-    index: ensured.index,
+    index: got.entry.index,
     weightsUrl: weights.kind === 'url' ? weights.url : URL.createObjectURL(new Blob([weights.data as Uint8Array<ArrayBuffer>])),
     revoke: weights.revoke,
     weightsBytes: weights.size,
-    fromCache: ensured.fromCache,
-    origin: ensured.manifest.source || modelBaseUrl(model, source),
+    fromCache: got.fromCache,
+    origin: got.entry.manifest.source || modelBaseUrl(model, source),
     imageSize: MODEL_CATALOG[model].imageSize,
     notices,
-    downloadedBytes: ensured.downloads.reduce((s, d) => s + d.size, 0),
+    downloadedBytes: got.downloadedBytes,
+    fp16Copy: got.fp16Copy,
   };
+}
+
+/** An fp16 conversion's progress as the byte progress the model card shows (mean rate since the start). */
+export function fp16ProgressInfo(p: Fp16Progress, elapsedMs: number): DownloadInfo {
+  const rate = elapsedMs > 0 ? (p.bytesRead * 1000) / elapsedMs : 0;
+  const left = Math.max(0, p.totalBytes - p.bytesRead);
+  return {
+    file: 'model.safetensors',
+    loaded: p.bytesRead,
+    total: p.totalBytes,
+    percent: p.totalBytes > 0 ? Math.min(100, (100 * p.bytesRead) / p.totalBytes) : null,
+    bytesPerSecond: rate,
+    etaSeconds: p.tensor === null ? 0 : rate > 0 ? left / rate : null,
+    resumedFrom: 0,
+    attempt: 1,
+    done: p.tensor === null,
+  };
+}
+
+/**
+ * The notice for fp16 compute on a local file whose float weights are not all F16 (they are cast when the
+ * sessions are created), or null.
+ */
+export function localFp16Notice(fileName: string, index: WeightIndex): string | null {
+  const floats = [...new Set([...index.tensors.values()].map((t) => t.dtype).filter((d) => d === 'F32' || d === 'BF16' || d === 'F16'))].sort();
+  if (floats.every((d) => d === 'F16')) return null;
+  return `fp16 uses a local file's own weights: ${fileName} holds ${floats.join(' + ')} tensors, cast to fp16 when the sessions ` +
+    'are created (more memory than an fp16 file); for half the size open an fp16 file (reloc3r convert-fp16 IN OUT) ' +
+    'or load Reloc3r-224/512, whose fp16 copy is made once in the weights cache';
 }
 
 const WEIGHT_EXTENSIONS = ['.safetensors', '.pth', '.pt', '.bin', '.ckpt'];
@@ -115,7 +207,7 @@ async function readConfigFile(file: File): Promise<unknown> {
   }
 }
 
-export async function resolveLocalFiles(files: readonly File[]): Promise<ResolvedCheckpoint> {
+export async function resolveLocalFiles(files: readonly File[], options: { weights?: WeightsChoice } = {}): Promise<ResolvedCheckpoint> {
   const picked = pickCheckpointFiles(files);
   const file = picked.weights;
   let index: WeightIndex;
@@ -129,6 +221,8 @@ export async function resolveLocalFiles(files: readonly File[]): Promise<Resolve
   const { config, configFrom } = configFromJson(picked.config ? await readConfigFile(picked.config) : null);
   const notices = [...index.notes];
   if (configFrom === 'defaults') notices.push('no config.json was opened: the official Reloc3r architecture is assumed');
+  const fp16Notice = options.weights === 'fp16' ? localFp16Notice(file.name, index) : null;
+  if (fp16Notice) notices.push(fp16Notice);
   const url = URL.createObjectURL(file);
   return {
     label: file.name,
@@ -145,5 +239,21 @@ export async function resolveLocalFiles(files: readonly File[]): Promise<Resolve
     imageSize: null,
     notices,
     downloadedBytes: 0,
+    fp16Copy: null,
   };
+}
+
+export interface LoadSourceOptions extends Omit<CatalogOptions, 'weights'> {
+  /** Opened only for catalog models. */
+  cache: () => Promise<CatalogCache>;
+}
+
+/**
+ * What a `load-model` request resolves to, for the dtype chosen by chooseBackend: 'fp16' loads a catalog model's
+ * fp16 copy (made once), and a local file as it is (with a notice when its weights are not F16).
+ */
+export async function resolveForLoad(source: ModelSourceSpec, dtype: WeightsChoice, options: LoadSourceOptions): Promise<ResolvedCheckpoint> {
+  const { cache, ...catalog } = options;
+  if (source.kind === 'catalog') return resolveCatalogModel(source.model, source.server, await cache(), { ...catalog, weights: dtype });
+  return resolveLocalFiles(source.files, { weights: dtype });
 }

@@ -143,6 +143,8 @@ export type WorkerRequest =
 
 export type ProgressStage =
   | 'download'
+  /** The one-time conversion of a cached model to its half-size fp16 copy (`download` holds its byte progress). */
+  | 'convert-fp16'
   | 'read-checkpoint'
   | 'sessions'
   | 'decode-images'
@@ -152,6 +154,7 @@ export type ProgressStage =
   | 'decode'
   | 'localize';
 
+/** Byte progress of a `download` stage, or of a `convert-fp16` stage (bytes of the fp32 file read so far). */
 export interface DownloadInfo {
   file: string;
   loaded: number;
@@ -198,6 +201,8 @@ export interface LoadedModelInfo {
   sessionMs: number;
   /** Bytes downloaded by this load (0 on a cache hit). */
   downloadedBytes: number;
+  /** Cache id of the half-size fp16 copy whose weights are loaded (fp16 catalog loads), when one is used. */
+  fp16Copy?: string;
 }
 
 export interface PairTimings {

@@ -60,20 +60,36 @@ async function indexOf(cache: WeightsCache, model: string, file: string): Promis
   }
 }
 
-/** Loads a complete cached model without any network access; null when it is not (fully) cached or is damaged. */
-export async function loadCachedModel(id: ModelId, cache: WeightsCache): Promise<EnsuredModel | null> {
-  const manifest = await cache.readManifest(id);
+/** A complete cache entry as read back: its manifest, parsed config.json (or null) and tensor index. */
+export interface CachedEntry {
+  manifest: ModelManifest;
+  config: unknown;
+  index: WeightIndex;
+}
+
+/**
+ * Reads any complete cache entry (a catalog model, or a derived one such as an fp16 copy) without network
+ * access; null when it is not (fully) cached or is damaged.
+ */
+export async function loadCachedEntry(model: string, cache: WeightsCache): Promise<CachedEntry | null> {
+  const manifest = await cache.readManifest(model);
   if (!manifest) return null;
   for (const f of manifest.files) {
-    if ((await cache.fileSize(id, f.name)) !== f.size) return null;
+    if ((await cache.fileSize(model, f.name)) !== f.size) return null;
   }
   try {
-    const config = manifest.configFile ? parseConfig(await cache.readSmallFile(id, manifest.configFile), manifest.configFile) : null;
-    const index = await indexOf(cache, id, manifest.weightsFile);
-    return { model: id, manifest, fromCache: true, config, index, notice: manifest.notice, downloads: [] };
+    const config = manifest.configFile ? parseConfig(await cache.readSmallFile(model, manifest.configFile), manifest.configFile) : null;
+    const index = await indexOf(cache, model, manifest.weightsFile);
+    return { manifest, config, index };
   } catch {
     return null;
   }
+}
+
+/** Loads a complete cached model without any network access; null when it is not (fully) cached or is damaged. */
+export async function loadCachedModel(id: ModelId, cache: WeightsCache): Promise<EnsuredModel | null> {
+  const entry = await loadCachedEntry(id, cache);
+  return entry && { model: id, ...entry, fromCache: true, notice: entry.manifest.notice, downloads: [] };
 }
 
 export async function ensureModel(id: ModelId, cache: WeightsCache, options: EnsureModelOptions = {}): Promise<EnsuredModel> {

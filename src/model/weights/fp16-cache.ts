@@ -24,8 +24,21 @@ export interface Fp16CopyResult {
 
 const WEIGHTS_FILE = 'model.safetensors';
 
+/** Suffix of an fp16 copy's model id in the cache. */
+export const FP16_COPY_SUFFIX = '-fp16';
+
+/** The default cache id of `model`'s fp16 copy: `<model>-fp16`. */
+export function fp16CopyId(model: string): string {
+  return `${model}${FP16_COPY_SUFFIX}`;
+}
+
+/** The model a default-named fp16 copy was made from (`Reloc3r-224-fp16` -> `Reloc3r-224`), or null. */
+export function fp16CopySourceOf(copyId: string): string | null {
+  return copyId.endsWith(FP16_COPY_SUFFIX) && copyId.length > FP16_COPY_SUFFIX.length ? copyId.slice(0, -FP16_COPY_SUFFIX.length) : null;
+}
+
 export async function cacheFp16Copy(cache: WeightsCache, model: string, options: Fp16CopyOptions = {}): Promise<Fp16CopyResult> {
-  const targetModel = options.targetModel ?? `${model}-fp16`;
+  const targetModel = options.targetModel ?? fp16CopyId(model);
   if (targetModel === model) throw new Error('the fp16 copy needs its own model id');
   const source = await cache.readManifest(model);
   if (!source) throw new WeightsError('storage', `${model} is not in the cache`);
