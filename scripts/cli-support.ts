@@ -23,22 +23,19 @@ export class CliError extends Error {
 
 /**
  * `node:util` parseArgs over a command's argv; a parse error (unknown option, missing value, stray positional)
- * becomes a CliError with exit code 2 whose message is parseArgs' own plus `(see reloc3r NAME --help)`.
- * `hint: false` leaves out that suffix; `oneLine: true` joins parseArgs' multi-line messages (e.g. "argument is
- * ambiguous") into one line.
+ * becomes a one-line CliError with exit code 2: parseArgs' own message plus `(see reloc3r NAME --help)`.
  */
 export function parseCommandArgs<const T extends Omit<ParseArgsConfig, 'args'>>(
   name: string,
   argv: string[],
   config: T,
-  { hint = true, oneLine = false }: { hint?: boolean; oneLine?: boolean } = {},
 ): ReturnType<typeof parseArgs<T>> {
   try {
     return parseArgs<T>({ ...config, args: argv });
   } catch (e) {
-    const raw = e instanceof Error ? e.message : String(e);
-    const message = oneLine ? raw.replace(/\s*\n\s*/g, ' ') : raw;
-    throw new CliError(hint ? `${message} (see reloc3r ${name} --help)` : message, 2);
+    // parseArgs words some errors over several lines; a CLI error is one line.
+    const message = (e instanceof Error ? e.message : String(e)).replace(/\s*\n\s*/g, ' ');
+    throw new CliError(`${message} (see reloc3r ${name} --help)`, 2);
   }
 }
 

@@ -32,17 +32,9 @@ describe('parseCommandArgs', () => {
     );
   });
 
-  it('hint: false keeps the parseArgs message as it is', () => {
-    expect(parseError(() => parseCommandArgs('demo', ['--json=1'], { options }, { hint: false })).message).toBe(
-      "Option '--json' does not take an argument",
-    );
-  });
-
-  it('oneLine: true joins a multi-line message (an ambiguous dash argument)', () => {
-    const multi = parseError(() => parseCommandArgs('demo', ['--res', '-2'], { options }));
-    expect(multi.message.split('\n').length).toBeGreaterThan(1);
-    const single = parseError(() => parseCommandArgs('demo', ['--res', '-2'], { options }, { oneLine: true }));
-    expect(single.message).not.toContain('\n');
-    expect(single.message).toMatch(/^Option '--res' argument is ambiguous\. Did you forget .* \(see reloc3r demo --help\)$/);
+  it('a multi-line parseArgs message (an ambiguous dash argument) becomes one line', () => {
+    const e = parseError(() => parseCommandArgs('demo', ['--res', '-2'], { options }));
+    expect(e.message).not.toContain('\n');
+    expect(e.message).toMatch(/^Option '--res' argument is ambiguous\. Did you forget .* \(see reloc3r demo --help\)$/);
   });
 });

@@ -39,7 +39,7 @@ export const command: CliCommand = {
     const parsed = parseCommandArgs('frames', argv, {
       allowPositionals: true,
       options: { frames: { type: 'string' }, fps: { type: 'string' }, out: { type: 'string' }, json: { type: 'boolean' } },
-    }, { hint: false });
+    });
     const { values, positionals } = parsed;
     if (positionals.length !== 1) throw new CliError('give exactly one FRAMES_DIR_OR_VIDEO (see reloc3r frames --help)', 2);
     const choice = sampling(values);

@@ -204,7 +204,7 @@ export const command: CliCommand = {
         threads: { type: 'string' },
         quiet: { type: 'boolean', default: false },
       },
-    }, { oneLine: true });
+    });
     const { values, positionals } = parsed;
     if (positionals.length !== 1) throw new CliError('expected one FRAMES_DIR_OR_VIDEO: reloc3r localize FRAMES --model PATH', 2);
     if (!values.model) throw new CliError('--model is required (a model.safetensors path, a URL, or Reloc3r-512)', 2);

@@ -36,7 +36,7 @@ export const command: CliCommand = {
   summary: 'list, download, locate or remove the cached official checkpoints',
   usage,
   async run(argv) {
-    const parsed = parseCommandArgs('weights', argv, { allowPositionals: true, options: { json: { type: 'boolean' }, force: { type: 'boolean' } } }, { hint: false });
+    const parsed = parseCommandArgs('weights', argv, { allowPositionals: true, options: { json: { type: 'boolean' }, force: { type: 'boolean' } } });
     const { positionals, values } = parsed;
     const cache = new NodeWeightsCache();
     const action = positionals[0];
