@@ -133,6 +133,9 @@ describe('readmeSection', () => {
     expect(s.endsWith('<!-- bench:end -->')).toBe(true);
     expect(s).toContain('[results/bench-2026-12-13.md](results/bench-2026-12-13.md)');
     expect(s).toContain('#### 224x224');
+    expect(s).toContain('#### Video localization');
+    expect(s).not.toContain('Ratio to onnxruntime-node');
+    expect(s).not.toContain('fp16 checkpoint');
     expect(s).toContain(renderTables(report).split('\n').find((l) => l.startsWith('| onnxruntime-node CPU | 2 |')));
   });
 });

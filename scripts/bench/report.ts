@@ -191,15 +191,16 @@ export function machineLine(m: MachineInfo): string {
   ].join(', ');
 }
 
-/** The stage tables, ratios, fp16 and video rows (no title): what the README embeds. */
-export function renderTables(report: BenchReport): string {
+/** The stage tables, ratios, fp16 and video rows (no title); `short` keeps only the stage and video tables (for the README). */
+export function renderTables(report: BenchReport, options: { short?: boolean } = {}): string {
   const lines: string[] = [];
   for (const mode of report.options.modes) lines.push(...stageTable(report, mode));
-  const ratios = ratioTable(report);
+  const ratios = options.short ? [] : ratioTable(report);
   if (ratios.length) {
     lines.push(`### Ratio to onnxruntime-node (median / median${report.pairedBaseline ? ' of the same alternating rounds' : ', same run'})`, '', ...ratios);
   }
-  lines.push(...fp16Table(report), ...videoTable(report));
+  if (!options.short) lines.push(...fp16Table(report));
+  lines.push(...videoTable(report));
   return lines.join('\n');
 }
 

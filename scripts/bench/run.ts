@@ -207,10 +207,10 @@ const README_END = '<!-- bench:end -->';
 export function readmeSection(report: BenchReport, resultsFile: string): string {
   return [
     README_START,
-    `Latest run (${report.date}, \`${report.command}\`, full file: [${resultsFile}](${resultsFile})) on ${machineLine(report.machine)}; ` +
-      `full-size architecture with random weights, medians of ${report.options.runs} runs. Timings on this shared 2-core VM are noisy (other jobs ran); each ratio comes from rounds that alternated that backend with onnxruntime-node.`,
+    `Latest run (${report.date}, \`${report.command}\`; per-stage ratios, fp16 load figures and JSON in [${resultsFile}](${resultsFile})) on ${machineLine(report.machine)}; ` +
+      `full-size architecture with random weights, medians of ${report.options.runs} runs. Timings on this shared 2-core VM are noisy (other jobs ran); each "vs node" ratio comes from rounds that alternated that backend with onnxruntime-node.`,
     '',
-    renderTables(report).replace(/^### /gm, '#### '),
+    renderTables(report, { short: true }).replace(/^### /gm, '#### '),
     README_END,
   ].join('\n');
 }
