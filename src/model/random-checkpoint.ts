@@ -11,6 +11,7 @@
  */
 import { expectedTensorShapes } from './checkpoint.ts';
 import type { Reloc3rConfig } from './config.ts';
+import { float16Bits } from './graph/onnx-builder.ts';
 
 export type RandomCheckpointDtype = 'F32' | 'F16';
 
@@ -49,32 +50,6 @@ export function randomCheckpointLayout(config: Reloc3rConfig, dtype: RandomCheck
   new DataView(header.buffer).setBigUint64(0, BigInt(body.byteLength), true);
   header.set(body, 8);
   return { size: header.byteLength + offset, header, tensors };
-}
-
-/** IEEE half bits of a float32 value (round to nearest even; overflow to inf, underflow through subnormals). */
-export function float16Bits(value: number): number {
-  const f = new Float32Array([value]);
-  const x = new Uint32Array(f.buffer)[0];
-  const sign = (x >>> 16) & 0x8000;
-  const exp = (x >>> 23) & 0xff;
-  const mant = x & 0x7fffff;
-  if (exp === 0xff) return sign | 0x7c00 | (mant ? 0x200 : 0);
-  const e = exp - 127 + 15;
-  if (e >= 0x1f) return sign | 0x7c00;
-  if (e <= 0) {
-    if (e < -10) return sign;
-    const m = mant | 0x800000;
-    const shift = 14 - e;
-    let h = m >>> shift;
-    const rem = m & ((1 << shift) - 1);
-    const half = 1 << (shift - 1);
-    if (rem > half || (rem === half && (h & 1))) h++;
-    return sign | h;
-  }
-  let h = (e << 10) | (mant >>> 13);
-  const rem = mant & 0x1fff;
-  if (rem > 0x1000 || (rem === 0x1000 && (h & 1))) h++;
-  return sign | h;
 }
 
 /** The file as chunks: header first, then every tensor in header order. Lazily generated (one tensor in memory at a time). */
