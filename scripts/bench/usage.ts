@@ -11,10 +11,11 @@ export const BENCH_SUBCOMMANDS = `Subcommands:
   stages      (default) each pipeline stage, side by side on every backend; writes results/
   localize    video localization frames/s, keyframe token cache vs naive
   full-size   the full-size model end to end on every runtime, fp32 and fp16, with peak memory
-  memory      peak memory of one runtime / weight layout, one JSON line`;
+  memory      peak memory of one runtime / weight layout, one JSON line
+  footprint   Chromium WASM tree PSS and session start per way of loading, next to onnxruntime-node`;
 
 export const BENCH_USAGE = `reloc3r bench [stages] [options]          (npm run bench -- [options])
-reloc3r bench localize|full-size|memory [options]   (reloc3r bench SUBCOMMAND --help)
+reloc3r bench localize|full-size|memory|footprint [options]   (reloc3r bench SUBCOMMAND --help)
 
 ${BENCH_SUBCOMMANDS}
 
@@ -86,3 +87,17 @@ ${CHECKPOINT_NOTE}
   --layout ranges|whole-file     external data per session, or the whole file             default ranges
   --weights-as bytes|path|reader the file in memory, its path (ORT reads it), or a byte source  default bytes
   --checkpoint FILE              a full-size checkpoint instead of the random one`;
+
+export const BENCH_FOOTPRINT_USAGE = `reloc3r bench footprint [options]
+
+Footprint and start time of the full-size model in Chromium WASM, one way of loading it per variant: for each,
+onnxruntime-node CPU creates its sessions and runs one 224 pair (own process), then a fresh headless Chromium does
+the same on the app's bench page; prints session creation, pair time, their ratios to onnxruntime-node, the
+Chromium process tree's peak PSS and Node's peak RSS. One process at a time; Chromium needs up to ~5 GB.
+Its random checkpoints (fp32, fp16, q8) go into --dir.
+
+  --variants LIST   NAME[@fp16|@q8],...: url-whole-file, ranges, ranges-prepack, ranges-no-prepack,
+                    ranges-arena, ranges-basic-opt          default url-whole-file,ranges,ranges@q8
+  --threads N       WASM and onnxruntime-node threads                         default 2
+  --dir DIR         where the checkpoints go                                  default <tmp>/reloc3r-footprint
+  --out FILE.md     also write the markdown (with the raw JSON) there`;

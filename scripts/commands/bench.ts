@@ -1,5 +1,11 @@
 import { CliError, type CliCommand } from '../cli-support.ts';
-import { BENCH_FULL_SIZE_USAGE, BENCH_LOCALIZE_USAGE, BENCH_MEMORY_USAGE, BENCH_USAGE } from '../bench/usage.ts';
+import {
+  BENCH_FOOTPRINT_USAGE,
+  BENCH_FULL_SIZE_USAGE,
+  BENCH_LOCALIZE_USAGE,
+  BENCH_MEMORY_USAGE,
+  BENCH_USAGE,
+} from '../bench/usage.ts';
 
 interface Subcommand {
   usage: string;
@@ -16,6 +22,10 @@ const SUBCOMMANDS: Readonly<Record<string, Subcommand>> = {
   'full-size': {
     usage: BENCH_FULL_SIZE_USAGE,
     run: async (argv) => (await import('../bench/full-size.ts')).runBenchFullSize(argv),
+  },
+  footprint: {
+    usage: BENCH_FOOTPRINT_USAGE,
+    run: async (argv) => (await import('../bench/footprint.ts')).runBenchFootprint(argv),
   },
   memory: { usage: BENCH_MEMORY_USAGE, run: async (argv) => (await import('../bench/memory.ts')).runBenchMemory(argv) },
 };

@@ -41,3 +41,35 @@ export async function readExactly(
   }
   return b;
 }
+
+/**
+ * `length` bytes from `offset` in a new buffer that only the caller holds (freeOwned may free it at once), read
+ * in pieces of at most `pieceBytes` (64 MiB) written straight into it, so a big range is never held twice while
+ * it is read; throws if the source has fewer bytes.
+ */
+export async function readOwned(
+  source: ByteSource,
+  offset: number,
+  length: number,
+  what: string,
+  pieceBytes = 64 << 20,
+): Promise<Uint8Array> {
+  const out = new Uint8Array(length);
+  for (let done = 0; done < length;) {
+    const piece = await readExactly(source, offset + done, Math.min(pieceBytes, length - done), what);
+    out.set(piece, done);
+    done += piece.byteLength;
+  }
+  return out;
+}
+
+type Transferable = ArrayBuffer & { transfer?: (newLength: number) => ArrayBuffer };
+
+/**
+ * Frees a readOwned buffer now instead of at the next garbage collection (detaches it: every view of it reads as
+ * empty afterwards). A no-op where ArrayBuffer.prototype.transfer is missing (Node 20), the memory then goes with GC.
+ */
+export function freeOwned(bytes: Uint8Array): void {
+  const buffer = bytes.buffer as Transferable;
+  if (buffer instanceof ArrayBuffer && typeof buffer.transfer === 'function') buffer.transfer(0);
+}

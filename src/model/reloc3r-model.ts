@@ -15,15 +15,24 @@ import { ENCODER_IO, type BuiltGraph, buildEncoderGraph } from './graph/encoder.
 import type { AttentionKind, ComputeType } from './graph/layers.ts';
 import { type WeightLayoutKind, planWeightLayout } from './graph/initializers.ts';
 import { type RopeTables, ropeTables } from './rope.ts';
-import { type ByteSource, readExactly } from '../checkpoint/byte-source.ts';
+import { type ByteSource, freeOwned, readOwned } from '../checkpoint/byte-source.ts';
 import type { WeightDtype } from '../checkpoint/dtypes.ts';
 import type { WeightIndex } from '../checkpoint/weight-index.ts';
-import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, Tensor } from './runtime/types.ts';
+import type {
+  Backend,
+  ExternalDataEntry,
+  InferenceSession,
+  OrtRuntime,
+  SessionConfig,
+  SessionMemoryOptions,
+  Tensor,
+} from './runtime/types.ts';
 
 /**
  * The checkpoint bytes: the whole file in memory, a URL (onnxruntime-web fetches it), or a byte source. From a
- * byte source, each session's ranges are read just before that session is created and dropped after, so the
- * whole file is never in memory at once.
+ * byte source (the browser's Blob/File, a Node file handle), each session's ranges are read just before that
+ * session is created and freed as soon as it exists, so the whole file is never in memory at once: the
+ * smallest footprint (results/footprint-2026-12-16.md).
  */
 export type WeightsSource = Uint8Array | string | ByteSource;
 
@@ -43,6 +52,8 @@ export interface Reloc3rModelOptions {
   backend?: Backend;
   /** onnxruntime-node intra-op threads. */
   numThreads?: number;
+  /** ORT memory options of every session (prepacking, arena, memory pattern, optimisation level). */
+  sessionMemory?: SessionMemoryOptions;
   /** Attention form: 'plain' (default, portable) or 'mha' (com.microsoft MultiHeadAttention; see layers.ts). */
   attention?: AttentionKind;
   /** Activation dtype; 'float32' (default) is the reference for parity. */
@@ -114,12 +125,15 @@ export interface Reloc3rModelInfo {
   decoder: { nodes: number; modelBytes: number; externalParts: number };
 }
 
-async function externalData(
-  graph: BuiltGraph,
-  weights: WeightsSource,
-  kind: WeightLayoutKind,
-): Promise<ExternalDataEntry[]> {
+/** External data plus the buffers read for it here, which nothing else holds (freed once the session exists). */
+interface SessionData {
+  entries: ExternalDataEntry[];
+  owned: Uint8Array[];
+}
+
+async function externalData(graph: BuiltGraph, weights: WeightsSource, kind: WeightLayoutKind): Promise<SessionData> {
   const entries: ExternalDataEntry[] = [];
+  const owned: Uint8Array[] = [];
   for (const part of graph.layout.parts) {
     const [s, e] = part.fileRange;
     if (typeof weights === 'string') {
@@ -129,10 +143,32 @@ async function externalData(
       entries.push({ path: part.path, data: kind === 'whole-file' ? weights : weights.subarray(s, e) });
     } else {
       if (kind !== 'ranges') throw new Error("weights given as a byte source need layout 'ranges'");
-      entries.push({ path: part.path, data: await readExactly(weights, s, e - s, 'weights') });
+      const bytes = await readOwned(weights, s, e - s, 'weights');
+      owned.push(bytes);
+      entries.push({ path: part.path, data: bytes });
     }
   }
-  return entries;
+  return { entries, owned };
+}
+
+/**
+ * Creates one session from its graph and weights; the bytes read for it are freed right after (ORT has copied
+ * them into its heap), not left to a later garbage collection while the next session reads its own.
+ */
+async function createSessionFrom(
+  runtime: OrtRuntime,
+  model: Uint8Array,
+  graph: BuiltGraph,
+  weights: WeightsSource,
+  kind: WeightLayoutKind,
+  config: SessionConfig,
+): Promise<InferenceSession> {
+  const data = await externalData(graph, weights, kind);
+  try {
+    return await runtime.createSession(model, data.entries, config);
+  } finally {
+    data.owned.forEach(freeOwned);
+  }
 }
 
 function floatData(t: Tensor): Float32Array {
@@ -190,22 +226,28 @@ export class Reloc3rModel {
       debugOutputs: opts.debugOutputs ?? false,
       layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, kind, fileName),
     };
-    const sessionConfig = { backend, numThreads: opts.numThreads };
+    const sessionConfig: SessionConfig = { backend, numThreads: opts.numThreads, memory: opts.sessionMemory };
     // One graph at a time: its protobuf can be dropped once its session exists.
     const encGraph = buildEncoderGraph(config, checkpoint, graphOpts);
     const transform = opts.transformGraph ?? ((m: Uint8Array) => m);
-    const encoder = await runtime.createSession(
+    const encoder = await createSessionFrom(
+      runtime,
       transform(encGraph.model, 'encoder'),
-      await externalData(encGraph, opts.weights, kind),
+      encGraph,
+      opts.weights,
+      kind,
       sessionConfig,
     );
     let decoder: InferenceSession;
     let decGraph: BuiltGraph;
     try {
       decGraph = buildDecoderGraph(config, checkpoint, graphOpts);
-      decoder = await runtime.createSession(
+      decoder = await createSessionFrom(
+        runtime,
         transform(decGraph.model, 'decoder'),
-        await externalData(decGraph, opts.weights, kind),
+        decGraph,
+        opts.weights,
+        kind,
         sessionConfig,
       );
     } catch (err) {
@@ -230,7 +272,7 @@ export class Reloc3rModel {
     const createProbeSession = async (blocks: number[]): Promise<InferenceSession> => {
       const graph = buildCrossAttentionProbeGraph(config, checkpoint, graphOpts, blocks);
       const weights = opts.laterWeights ?? opts.weights;
-      return runtime.createSession(graph.model, await externalData(graph, weights, kind), sessionConfig);
+      return createSessionFrom(runtime, graph.model, graph, weights, kind, sessionConfig);
     };
     return new Reloc3rModel(runtime, config, encoder, decoder, info, graphOpts.debugOutputs, createProbeSession);
   }

@@ -343,12 +343,8 @@ export class BrowserWeightsCache implements WeightsCache {
     return { ...blobSource(blob), close: async () => undefined };
   }
 
-  /**
-   * The weights file for ORT's `externalData` (`{ path: <location in the graph>, data }`): by default a `blob:` URL,
-   * which ORT fetches itself (no page-side ArrayBuffer, so no 2 GB limit); with `preferBytes`, a Uint8Array when
-   * the file is under `MAX_ARRAY_BUFFER_BYTES`. Call `revoke()` once the session is created.
-   */
-  async weightsForOrt(model: string, options: { preferBytes?: boolean } = {}): Promise<OrtWeightsData> {
+  /** The cached weights file of `model` (an OPFS File: disk-backed, slices are read on demand). */
+  async weightsBlob(model: string): Promise<Blob> {
     const manifest = await this.readManifest(model);
     if (!manifest) throw new WeightsError('storage', `${model} is not in the cache`);
     const blob = await this.getFile(model, manifest.weightsFile);
@@ -357,6 +353,16 @@ export class BrowserWeightsCache implements WeightsCache {
         'storage',
         `the cached ${manifest.weightsFile} of ${model} is incomplete; remove it and download again`,
       );
+    return blob;
+  }
+
+  /**
+   * The weights file for ORT's `externalData` (`{ path: <location in the graph>, data }`): by default a `blob:` URL,
+   * which ORT fetches itself (no page-side ArrayBuffer, so no 2 GB limit); with `preferBytes`, a Uint8Array when
+   * the file is under `MAX_ARRAY_BUFFER_BYTES`. Call `revoke()` once the session is created.
+   */
+  async weightsForOrt(model: string, options: { preferBytes?: boolean } = {}): Promise<OrtWeightsData> {
+    const blob = await this.weightsBlob(model);
     if (options.preferBytes && blob.size < MAX_ARRAY_BUFFER_BYTES) {
       return {
         kind: 'bytes',

@@ -24,7 +24,13 @@ import { JobCancelled, JobQueue, type JobContext, type JobOutcome } from './job-
 import { FrameRequests, LocalizeFrameError, runLocalizeJob } from './localize-job.ts';
 import { runVislocJob, VislocCache } from './visloc-job.ts';
 import { VislocInputError } from '../pipeline/visloc.ts';
-import { fp16ProgressInfo, ModelSourceError, resolveForLoad, type ResolvedCheckpoint } from './model-source.ts';
+import {
+  fp16ProgressInfo,
+  ModelSourceError,
+  resolveForLoad,
+  weightsSource,
+  type ResolvedCheckpoint,
+} from './model-source.ts';
 import { poseDifferenceDeg } from '../geometry/pose-summary.ts';
 import type {
   Capabilities,
@@ -89,8 +95,6 @@ interface LoadedModel {
   info: LoadedModelInfo;
   /** The request that loaded it (to load the same model in another precision). */
   request: LoadModelRequest;
-  /** Frees the weights URL: kept while the model lives, since the cross-attention probe session is built later. */
-  revoke: () => void;
 }
 let current: LoadedModel | null = null;
 /** The encoder outputs of the last pair run, for `cross-attention`; dropped when a new pair runs or the model changes. */
@@ -121,8 +125,8 @@ async function createModel(
     runtime: await runtime(),
     config: resolved.config,
     index: resolved.index,
-    weights: resolved.weightsUrl,
-    layout: 'whole-file',
+    // The probe session built later reads its ranges from the same Blob, which lives as long as the model.
+    weights: weightsSource(resolved.weights),
     backend,
     computeType: dtype === 'fp16' ? 'float16' : 'float32',
   });
@@ -191,7 +195,6 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       current = null;
       vislocCache.clear();
       await old.model.dispose();
-      old.revoke();
       post({ type: 'model-unloaded', requestId: id });
     }
     const t0 = performance.now();
@@ -237,7 +240,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       ...(resolved.fp16Copy ? { fp16Copy: resolved.fp16Copy.model } : {}),
       ...(resolved.copy?.kind === 'q8' ? { q8Copy: resolved.copy.model } : {}),
     };
-    current = { model, info, request: req, revoke: resolved.revoke };
+    current = { model, info, request: req };
     return info;
   } catch (e) {
     if (e instanceof CheckpointError && resolved.configFrom === 'defaults') {
@@ -247,8 +250,6 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       );
     }
     throw e;
-  } finally {
-    if (current?.revoke !== resolved.revoke) resolved.revoke();
   }
 }
 

@@ -1,7 +1,8 @@
 /**
  * Turns a model choice into what Reloc3rModel.create needs, without ever holding the weights in one big
  * ArrayBuffer: the architecture (config.json or the official defaults), the tensor index (read with small range
- * reads) and a `blob:` URL of the weights file that ORT fetches itself.
+ * reads) and the weights file as a Blob (disk-backed: the cache's OPFS file or the File the user opened), from
+ * which each session reads only its own byte ranges (`weightsSource`).
  * - catalog: ensureModel (cache hit = no request; else resumable download with progress) + the cache's blob URL;
  *   with fp16 weights, the cache's half-size `<model>-fp16` copy instead, converted once from the cached fp32 file
  *   (downloaded first if needed) when it is missing, so ORT never holds fp32 weights plus their fp16 casts;
@@ -13,13 +14,12 @@
 import type { Fp16Progress } from '../checkpoint/convert-fp16.ts';
 import type { Q8Progress } from '../checkpoint/convert-q8.ts';
 import { DEFAULT_RELOC3R_CONFIG, parseReloc3rConfig, type Reloc3rConfig } from '../model/config.ts';
-import type { OrtWeightsData } from '../weights/cache-browser.ts';
 import type { WeightsCache } from '../weights/cache.ts';
 import { MODEL_CATALOG, modelBaseUrl, type ModelId, type ModelSource } from '../weights/catalog.ts';
 import { ensureModel, loadCachedEntry, type CachedEntry, type ModelProgress } from '../weights/ensure-model.ts';
 import { WeightsError } from '../weights/errors.ts';
 import { cacheFp16Copy, cacheQ8Copy, copyId, type CopyKind, isCopyOfCurrentSource } from '../weights/fp16-cache.ts';
-import { blobSource } from '../checkpoint/byte-source.ts';
+import { blobSource, type ByteSource } from '../checkpoint/byte-source.ts';
 import { readWeightIndex } from '../checkpoint/read-weight-index.ts';
 import type { WeightIndex } from '../checkpoint/weight-index.ts';
 
@@ -38,9 +38,8 @@ export interface ResolvedCheckpoint {
   config: Reloc3rConfig;
   configFrom: 'config.json' | 'defaults';
   index: WeightIndex;
-  /** A URL ORT can fetch (blob:); call revoke() once the sessions exist. */
-  weightsUrl: string;
-  revoke(): void;
+  /** The weights file; Reloc3rModel reads each session's ranges from it (weightsSource). */
+  weights: Blob;
   weightsBytes: number;
   fromCache: boolean;
   origin: string;
@@ -86,7 +85,16 @@ export interface CatalogOptions {
 
 /** What the catalog path needs of the weights cache (the app's BrowserWeightsCache; tests may pass another). */
 export interface CatalogCache extends WeightsCache {
-  weightsForOrt(model: string): Promise<OrtWeightsData>;
+  /** The cached weights file of `model` (disk-backed where the cache allows). */
+  weightsBlob(model: string): Promise<Blob>;
+}
+
+/**
+ * What the app's worker and the bench page give Reloc3rModel.create as `weights`: the file read by byte ranges,
+ * one session's tensors at a time, each buffer freed as soon as its session exists.
+ */
+export function weightsSource(weights: Blob): ByteSource {
+  return blobSource(weights);
 }
 
 interface CatalogEntry {
@@ -195,7 +203,7 @@ export async function resolveCatalogModel(
   const source = modelSourceOf(server);
   const got = await ensureCatalogEntry(model, source, cache, options);
   const { config, configFrom } = configFromJson(got.entry.config);
-  const weights = await cache.weightsForOrt(got.id);
+  const weights = await cache.weightsBlob(got.id);
   const notices = [...got.notices];
   if (configFrom === 'defaults')
     notices.push('the repo has no config.json: the official Reloc3r architecture is assumed');
@@ -206,9 +214,7 @@ export async function resolveCatalogModel(
     config,
     configFrom,
     index: got.entry.index,
-    weightsUrl:
-      weights.kind === 'url' ? weights.url : URL.createObjectURL(new Blob([weights.data as Uint8Array<ArrayBuffer>])),
-    revoke: weights.revoke,
+    weights,
     weightsBytes: weights.size,
     fromCache: got.fromCache,
     origin: got.entry.manifest.source || modelBaseUrl(model, source),
@@ -312,7 +318,6 @@ export async function resolveLocalFiles(
       `int8 uses a local file's own weights: ${file.name} is not an int8 (q8) file, so it runs in its own precision; ` +
         'Reloc3r-224/512 get an int8 copy made once in the weights cache',
     );
-  const url = URL.createObjectURL(file);
   return {
     label: file.name,
     source: 'files',
@@ -320,8 +325,7 @@ export async function resolveLocalFiles(
     config,
     configFrom,
     index,
-    weightsUrl: url,
-    revoke: () => URL.revokeObjectURL(url),
+    weights: file,
     weightsBytes: file.size,
     fromCache: false,
     origin: [file.name, picked.config?.name].filter(Boolean).join(' + '),

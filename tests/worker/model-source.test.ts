@@ -45,14 +45,12 @@ describe('local checkpoint files', () => {
     expect(r.index.tensors.size).toBe(102);
     expect(r.configFrom).toBe('config.json');
     expect(r.config.encEmbedDim).toBe(128);
-    expect(r.weightsUrl).toMatch(/^blob:/);
+    expect(new Uint8Array(await r.weights.arrayBuffer())).toEqual(golden());
     expect(r.weightsBytes).toBe(golden().byteLength);
     expect(r.origin).toBe('model.safetensors + config.json');
-    r.revoke();
     const alone = await resolveLocalFiles([file('model.safetensors', golden())]);
     expect(alone.configFrom).toBe('defaults');
     expect(alone.notices.join(' ')).toContain('official Reloc3r architecture is assumed');
-    alone.revoke();
   });
 
   it('says clearly when a file is not a checkpoint or the config is not JSON', async () => {
@@ -90,14 +88,11 @@ describe('fp16 with a local file: its own weights, and a notice when they are no
     );
     expect(fp32.fp16Copy).toBeNull();
     expect([...fp32.index.tensors.values()].every((t) => t.dtype === 'F32')).toBe(true);
-    fp32.revoke();
     const plain = await resolveLocalFiles([file('model.safetensors', golden())], { weights: 'fp32' });
     expect(plain.notices.join(' ')).not.toContain('fp16');
-    plain.revoke();
     const half = await resolveLocalFiles([file('model-fp16.safetensors', await fp16Golden())], { weights: 'fp16' });
     expect(half.notices.join(' ')).not.toContain('fp16 uses');
     expect([...half.index.tensors.values()].every((t) => t.dtype === 'F16')).toBe(true);
-    half.revoke();
     expect(
       localFp16Notice('x.pth', {
         format: 'pth',
@@ -153,14 +148,13 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
   let cache: NodeWeightsCache & CatalogCache;
   let hub: ModelServer;
 
-  /** The Node cache plus what the browser cache adds for ORT (the weights file as bytes). */
+  /** The Node cache plus what the browser cache adds for ORT (the weights file as a Blob). */
   function catalogCache(root: string): NodeWeightsCache & CatalogCache {
     const c = new NodeWeightsCache(root) as NodeWeightsCache & CatalogCache;
-    c.weightsForOrt = async (model: string) => {
+    c.weightsBlob = async (model: string) => {
       const manifest = await c.readManifest(model);
       if (!manifest) throw new Error(`${model} is not cached`);
-      const data = new Uint8Array(await readFile(c.filePath(model, manifest.weightsFile)));
-      return { kind: 'bytes', data, size: data.byteLength, revoke: () => undefined };
+      return new Blob([await readFile(c.filePath(model, manifest.weightsFile))]);
     };
     return c;
   }
@@ -187,7 +181,6 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
     expect(r.weightsBytes).toBe(golden().byteLength);
     expect(r.fromCache).toBe(false);
     expect((await cache.list()).map((m) => m.model)).toEqual(['Reloc3r-224']);
-    r.revoke();
   });
 
   it('fp16: downloads once, converts once with progress, loads the half-size copy; the next load converts nothing and needs no fp32 file', async () => {
@@ -215,7 +208,6 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
       ['Reloc3r-224', true],
       ['Reloc3r-224-fp16', true],
     ]);
-    first.revoke();
 
     await cache.remove('Reloc3r-224');
     server.clearRequests();
@@ -231,7 +223,6 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
     expect(second.downloadedBytes).toBe(0);
     expect(second.weightsBytes).toBe(expected.byteLength);
     expect(second.notices).toEqual([]);
-    second.revoke();
   });
 
   it('q8: converts once into <model>-q8 (int8 block weights, about a quarter of the Linear bytes), then reuses it', async () => {
@@ -240,16 +231,14 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
     expect(first.fp16Copy).toBeNull();
     expect(dtypes(first)).toEqual(new Set(['F32', 'I8']));
     expect(first.notices.join(' ')).toMatch(/converted once to an int8 \(q8\) copy \(Reloc3r-224-q8, \d+ MB\)/);
-    first.revoke();
     server.clearRequests();
     const second = await resolveCatalogModel('Reloc3r-224', hub, cache, { weights: 'q8' });
     expect(second.copy).toEqual({ model: 'Reloc3r-224-q8', kind: 'q8', converted: false });
     expect(server.requests).toEqual([]);
-    second.revoke();
   });
 
   it('a copy made from other source bytes is stale: a re-downloaded fp32 file gets a fresh copy, never the old one', async () => {
-    (await resolveCatalogModel('Reloc3r-224', hub, cache, { weights: 'fp16' })).revoke();
+    await resolveCatalogModel('Reloc3r-224', hub, cache, { weights: 'fp16' });
     // A re-download of a same-size file without an ETag: different bytes, new manifest time.
     const changed = golden();
     const end = changed.byteLength;
@@ -271,21 +260,19 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
       model: 'Reloc3r-224',
       size: changed.byteLength,
     });
-    fresh.revoke();
   });
 
   it('a copy with no recorded source identity (an older cache) is rebuilt while its source is cached', async () => {
-    (await resolveCatalogModel('Reloc3r-224', hub, cache, { weights: 'fp16' })).revoke();
+    await resolveCatalogModel('Reloc3r-224', hub, cache, { weights: 'fp16' });
     const old = (await cache.readManifest('Reloc3r-224-fp16'))!;
     delete old.derivedFrom;
     await cache.writeManifest(old);
     const r = await resolveCatalogModel('Reloc3r-224', hub, cache, { weights: 'fp16' });
     expect(r.fp16Copy?.converted).toBe(true);
-    r.revoke();
   });
 
   it('a cancelled conversion leaves no copy and the fp32 file in place', async () => {
-    (await resolveCatalogModel('Reloc3r-224', hub, cache)).revoke();
+    await resolveCatalogModel('Reloc3r-224', hub, cache);
     const ac = new AbortController();
     await expect(
       resolveCatalogModel('Reloc3r-224', hub, cache, {
@@ -317,17 +304,14 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
     const r16 = await resolveForLoad(spec, withF16.dtype, { cache: open });
     expect(r16.fp16Copy?.model).toBe('Reloc3r-224-fp16');
     expect(dtypes(r16)).toEqual(new Set(['F16']));
-    r16.revoke();
     const noF16 = chooseBackend((await probeWebGpu(gpu(false))).capability, 'auto', 'fp16');
     const r32 = await resolveForLoad(spec, noF16.dtype, { cache: open });
     expect(r32.fp16Copy).toBeNull();
     expect(dtypes(r32)).toEqual(new Set(['F32']));
-    r32.revoke();
     const local = await resolveForLoad({ kind: 'files', files: [file('model.safetensors', golden())] }, withF16.dtype, {
       cache: open,
     });
     expect(local.notices.join(' ')).toContain("fp16 uses a local file's own weights");
-    local.revoke();
     expect(opened).toEqual(['cache', 'cache']); // a local file never opens the weights cache
   });
 });

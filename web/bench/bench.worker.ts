@@ -12,6 +12,7 @@ import { readWeightIndex } from '../../src/checkpoint/read-weight-index.ts';
 import type { WeightIndex } from '../../src/checkpoint/weight-index.ts';
 import type { BenchJob, BenchWeights, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
+import { weightsSource } from '../../src/worker/model-source.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (e: BenchWorkerEvent): void => scope.postMessage(e);
@@ -29,6 +30,24 @@ function sourceOf(weights: BenchWeights, size: number): ByteSource {
       return res.status === 206 ? bytes : bytes.subarray(offset, offset + length);
     },
   };
+}
+
+/**
+ * The weights as the app's worker holds them: a Blob as it is; a URL streamed into an OPFS file first (the app
+ * loads catalog models from its OPFS cache), so the sessions read disk-backed slices as in the app.
+ */
+async function appWeightsFile(weights: BenchWeights): Promise<Blob> {
+  if (weights.kind === 'blob') return weights.blob;
+  post({ type: 'status', message: 'copying the weights into OPFS (as the app caches them)' });
+  const res = await fetch(weights.url);
+  if (!res.ok || !res.body) throw new Error(`weights: HTTP ${res.status} for ${weights.url}`);
+  const handle = await (
+    await navigator.storage.getDirectory()
+  ).getFileHandle('bench-weights.safetensors', {
+    create: true,
+  });
+  await res.body.pipeTo(await handle.createWritable());
+  return handle.getFile();
 }
 
 async function indexOf(weights: BenchWeights, size: number): Promise<WeightIndex> {
@@ -51,8 +70,10 @@ async function runJob(job: BenchJob): Promise<void> {
     results: [],
   };
   let model: Reloc3rModel | null = null;
+  const wholeFile = config.loading === 'url-whole-file';
   const url = m.weights.kind === 'url' ? m.weights.url : URL.createObjectURL(m.weights.blob);
   try {
+    const file = wholeFile ? null : await appWeightsFile(m.weights);
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
     // ORT is imported here, lazily, so its pthread workers never run this file's top level.
@@ -64,10 +85,10 @@ async function runJob(job: BenchJob): Promise<void> {
       runtime,
       config: m.config,
       index,
-      weights: url,
-      layout: 'whole-file',
+      ...(file ? { weights: weightsSource(file) } : { weights: url, layout: 'whole-file' }),
       backend: config.backend,
       computeType: config.computeType,
+      sessionMemory: config.sessionMemory,
     });
     partial.sessionCreateMs = performance.now() - t0;
     partial.weightDtypes = model.info.weightDtypes;

@@ -5,6 +5,7 @@
  */
 import type { BackendBenchRun, PairBenchProgress, PairRunTimings } from '../../src/bench/stages.ts';
 import type { Reloc3rConfig } from '../../src/model/config.ts';
+import type { SessionMemoryOptions } from '../../src/model/runtime/types.ts';
 
 /** The weights as the worker gets them: a Blob (generated, cached or opened here) or a URL ORT fetches itself. */
 export type BenchWeights = { kind: 'blob'; blob: Blob } | { kind: 'url'; url: string };
@@ -27,6 +28,14 @@ export interface BenchConfig {
   computeType: 'float32' | 'float16';
   /** ort.env.wasm.numThreads for this worker. */
   threads: number;
+  /**
+   * How the sessions get the weights. 'app' (default): what the app's worker does, each session's byte ranges
+   * read from the file (a URL is first copied into OPFS, as the app's cache holds it); 'url-whole-file': the
+   * earlier path, both sessions given the whole file by URL (ORT fetches it once per session).
+   */
+  loading?: 'app' | 'url-whole-file';
+  /** ORT memory options to measure; unset: Reloc3rModel's defaults. */
+  sessionMemory?: SessionMemoryOptions;
 }
 
 export interface BenchJob {

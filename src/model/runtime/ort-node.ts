@@ -1,18 +1,20 @@
 /** OrtRuntime on onnxruntime-node (CPU EP, or its bundled WebGPU EP). Node only. */
 import * as ort from 'onnxruntime-node';
+import { memorySessionOptions } from './session-memory.ts';
 import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, SessionConfig, Tensor } from './types.ts';
 
 function sessionOptions(
   externalData: readonly ExternalDataEntry[],
   config: SessionConfig,
 ): InferenceSession.SessionOptions {
+  const memory = memorySessionOptions(config.memory);
   return {
     executionProviders: [config.backend === 'webgpu' ? 'webgpu' : 'cpu'],
-    graphOptimizationLevel: 'all',
+    ...memory.options,
     ...(config.numThreads ? { intraOpNumThreads: config.numThreads } : {}),
     ...(config.optimizedModelFilePath ? { optimizedModelFilePath: config.optimizedModelFilePath } : {}),
     // Encoder and decoder sessions take turns: spinning pool threads would fight each other (2.2x slower).
-    extra: { session: { intra_op: { allow_spinning: '0' } } },
+    extra: { session: { ...memory.extraSession, intra_op: { allow_spinning: '0' } } },
     externalData: externalData.map(({ path, data }) => {
       if (typeof data === 'string')
         throw new Error('onnxruntime-node needs external data as bytes, not a path/URL string');

@@ -3,6 +3,7 @@
  * export condition). WASM threads are a process-wide setting, fixed before the first session.
  */
 import * as ort from 'onnxruntime-web';
+import { memorySessionOptions } from './session-memory.ts';
 import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, SessionConfig, Tensor } from './types.ts';
 
 export interface OrtWebOptions {
@@ -14,14 +15,16 @@ function sessionOptions(
   externalData: readonly ExternalDataEntry[],
   config: SessionConfig,
 ): InferenceSession.SessionOptions {
+  const memory = memorySessionOptions(config.memory);
   const opts: InferenceSession.SessionOptions = {
     executionProviders: [config.backend === 'webgpu' ? 'webgpu' : 'wasm'],
-    graphOptimizationLevel: 'all',
+    ...memory.options,
     externalData: externalData.map(({ path, data }) => ({ path, data })),
+    extra: { session: memory.extraSession },
   };
   if (config.backend === 'webgpu') {
     // JSEP's Gemm is a scalar kernel; MatMul+Add->Gemm fusion makes Linear layers ~3x slower (ort-performance §2).
-    opts.extra = { optimization: { disable_specified_optimizers: 'MatMulAddFusion' } };
+    opts.extra = { ...opts.extra, optimization: { disable_specified_optimizers: 'MatMulAddFusion' } };
   }
   return opts;
 }

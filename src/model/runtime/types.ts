@@ -17,8 +17,21 @@ export interface ExternalDataEntry {
   data: Uint8Array | string;
 }
 
+/** ORT session options that trade memory against time; unset fields keep ORT's defaults. */
+export interface SessionMemoryOptions {
+  /** Pre-pack constant MatMul/Gemm weights (MLAS: a packed copy is made of each). ORT default: true. */
+  prepacking?: boolean;
+  /** ORT's CPU arena allocator. Unset: off in onnxruntime-web (it passes `!!undefined`), on in onnxruntime-node. */
+  cpuArena?: boolean;
+  /** Memory pattern planning (activation buffers planned from the first run). Unset: as cpuArena. */
+  memPattern?: boolean;
+  /** Graph optimisation level. Default here: 'all'. */
+  optimization?: 'disabled' | 'basic' | 'extended' | 'all';
+}
+
 export interface SessionConfig {
   backend: Backend;
+  memory?: SessionMemoryOptions;
   /** Intra-op threads (onnxruntime-node); onnxruntime-web uses the runtime-wide setting from its factory. */
   numThreads?: number;
   /** Save ORT's optimized graph here (onnxruntime-node only; debugging). */

@@ -16,7 +16,7 @@ import { openBrowserWeightsCache } from '../../../src/weights/cache-browser.ts';
 import { cacheFp16Copy } from '../../../src/weights/fp16-cache.ts';
 import { convertBlobToFp16, opfsByteWriter } from '../../../src/weights/fp16-browser.ts';
 import { readWeightIndex } from '../../../src/checkpoint/read-weight-index.ts';
-import { resolveForLoad } from '../../../src/worker/model-source.ts';
+import { resolveForLoad, weightsSource } from '../../../src/worker/model-source.ts';
 import { GOLDEN_CASES, loadGoldenCase, measureParity } from '../../support/reloc3r-golden.ts';
 import { fetchShared } from '../support/shared.ts';
 
@@ -137,18 +137,15 @@ describe('fp16 conversion in the browser', () => {
     const copy = await cache.getFile('Reloc3r-224-fp16', 'model.safetensors');
     expect(equalBytes(new Uint8Array(await copy!.arrayBuffer()), await expected())).toBe(true);
     expect(first.weightsBytes).toBe(copy!.size);
-    expect(first.weightsUrl).toMatch(/^blob:/);
     const model = await Reloc3rModel.create({
       runtime: createOrtWebRuntime(),
       config: first.config,
       index: first.index,
-      weights: first.weightsUrl,
-      layout: 'whole-file',
+      weights: weightsSource(first.weights),
       backend: 'wasm',
       computeType: 'float32',
       debugOutputs: true,
     });
-    first.revoke();
     expect(model.info.weightDtypes).toEqual(['F16']);
     expect(model.info.computeType).toBe('float32');
     const read = async (p: string) => fetchShared(`golden/reloc3r-small/${p}`);
@@ -164,7 +161,6 @@ describe('fp16 conversion in the browser', () => {
     });
     expect(second.fp16Copy).toEqual({ model: 'Reloc3r-224-fp16', converted: false });
     expect(again).toEqual([]);
-    second.revoke();
 
     const listed = await cache.list();
     expect(listed.map((m) => [m.model, m.complete])).toEqual([

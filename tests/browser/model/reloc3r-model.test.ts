@@ -8,6 +8,8 @@ import { expectedTensorShapes } from '../../../src/model/checkpoint.ts';
 import { DEFAULT_RELOC3R_CONFIG, type Reloc3rConfig, parseReloc3rConfig } from '../../../src/model/config.ts';
 import { type PairPrediction, Reloc3rModel } from '../../../src/model/reloc3r-model.ts';
 import { createOrtWebRuntime } from '../../../src/model/runtime/ort-web.ts';
+import type { OrtRuntime } from '../../../src/model/runtime/types.ts';
+import { weightsSource } from '../../../src/worker/model-source.ts';
 import { parseSafetensorsHeader } from '../../../src/checkpoint/safetensors.ts';
 import {
   GOLDEN_CASES,
@@ -76,6 +78,49 @@ describe('Reloc3rModel parity in Chromium (onnxruntime-web WASM)', () => {
     const err = await measureParity(m, await loadGoldenCase(GOLDEN_CASES[0], readGolden));
     expect(err.rot9).toBeLessThanOrEqual(PARITY_TOLERANCE.rot9);
     expect(err.t).toBeLessThanOrEqual(PARITY_TOLERANCE.t);
+    await m.dispose();
+  });
+});
+
+describe("the app's weights path: a Blob read by byte ranges, each session's buffers freed once it exists", () => {
+  it('keeps golden parity, and every buffer handed to ORT is detached after create', async () => {
+    const bytes = await readGolden('model.safetensors');
+    const handed: Uint8Array[] = [];
+    const recording: OrtRuntime = {
+      ...runtime,
+      createSession(graph, externalData, config) {
+        for (const e of externalData) if (e.data instanceof Uint8Array) handed.push(e.data);
+        return runtime.createSession(graph, externalData, config);
+      },
+    };
+    const m = await Reloc3rModel.create({
+      runtime: recording,
+      config: model.config,
+      index: parseSafetensorsHeader(bytes, bytes.byteLength),
+      weights: weightsSource(new Blob([bytes as BlobPart])),
+      debugOutputs: true,
+    });
+    expect(m.info.layout).toBe('ranges');
+    expect(handed.length).toBe(m.info.encoder.externalParts + m.info.decoder.externalParts);
+    expect(handed.map((b) => b.byteLength)).toEqual(handed.map(() => 0));
+    const err = await measureParity(m, await loadGoldenCase(GOLDEN_CASES[0], readGolden));
+    for (const k of ['rot9', 't', 'pose', 'encOut', 'decOut'] as const)
+      expect(err[k]).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
+    await m.dispose();
+  });
+
+  it('takes the session memory options (prepacking off, arena on) with the same outputs', async () => {
+    const bytes = await readGolden('model.safetensors');
+    const m = await Reloc3rModel.create({
+      runtime,
+      config: model.config,
+      index: parseSafetensorsHeader(bytes, bytes.byteLength),
+      weights: weightsSource(new Blob([bytes as BlobPart])),
+      sessionMemory: { prepacking: false, cpuArena: true, memPattern: true },
+      debugOutputs: true,
+    });
+    const err = await measureParity(m, await loadGoldenCase(GOLDEN_CASES[1], readGolden));
+    for (const k of ['rot9', 't', 'pose'] as const) expect(err[k]).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
     await m.dispose();
   });
 });

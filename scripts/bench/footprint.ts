@@ -1,0 +1,215 @@
+/**
+ * `reloc3r bench footprint`: the browser's footprint and start time of the full-size model, one way of loading
+ * it at a time. Per variant: onnxruntime-node CPU creates its sessions and runs a 224 pair (node-backend.ts, its
+ * own process), then right after, a fresh headless Chromium does the same on the app's bench page (WASM), so each
+ * ratio to onnxruntime-node comes from two runs side by side in one invocation. Reports session creation, the
+ * pair, Chromium's process-tree peak PSS and Node's peak RSS. One process at a time (Chromium up to ~5 GB).
+ */
+import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { dirname, join, resolve } from 'node:path';
+import { fileURLToPath } from 'node:url';
+import { convertCheckpointToQ8 } from '../../src/checkpoint/convert-q8.ts';
+import { openFileSource } from '../../src/checkpoint/file-source-node.ts';
+import type { SessionMemoryOptions } from '../../src/model/runtime/types.ts';
+import { fileByteWriter } from '../../src/checkpoint/convert-fp16-node.ts';
+import type { BenchConfig } from '../../web/bench/protocol.ts';
+import { CliError, log, parseCommandArgs } from '../cli-support.ts';
+import { errorMessage } from '../../src/common/error-message.ts';
+import { ensureRandomCheckpoint } from './checkpoint.ts';
+import { startChromiumHost } from './chromium.ts';
+import { machineInfo } from './machine.ts';
+import { machineLine } from './report.ts';
+import { startNodeBackend, type SteppedBackend } from './stepped.ts';
+
+const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
+const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
+
+/** The ways of loading that can be measured (`--variants`), each `NAME` or `NAME@fp16` / `NAME@q8`. */
+const VARIANTS: Record<string, { what: string; loading: BenchConfig['loading']; memory?: SessionMemoryOptions }> = {
+  'url-whole-file': {
+    what: 'whole file by URL to both sessions (the earlier app path)',
+    loading: 'url-whole-file',
+  },
+  ranges: { what: "each session's byte ranges from the OPFS file, freed once it exists (the app now)", loading: 'app' },
+  'ranges-prepack': {
+    what: 'ranges, MLAS prepacking on',
+    loading: 'app',
+    memory: { prepacking: true },
+  },
+  'ranges-no-prepack': {
+    what: 'ranges, MLAS prepacking off (session.disable_prepacking)',
+    loading: 'app',
+    memory: { prepacking: false },
+  },
+  'ranges-arena': {
+    what: 'ranges, CPU arena + memory pattern on',
+    loading: 'app',
+    memory: { cpuArena: true, memPattern: true },
+  },
+  'ranges-basic-opt': { what: "ranges, graph optimisation 'basic'", loading: 'app', memory: { optimization: 'basic' } },
+};
+
+interface Row {
+  variant: string;
+  weights: 'fp32' | 'fp16' | 'q8';
+  what: string;
+  node: Measured | { error: string };
+  chromium: Measured | { error: string };
+}
+
+interface Measured {
+  sessionCreateMs: number;
+  pairMs: number;
+  finite: boolean;
+  peakMemoryMb: number | null;
+  memoryNote: string;
+}
+
+async function measure(start: () => Promise<SteppedBackend>): Promise<Measured | { error: string }> {
+  let b: SteppedBackend | null = null;
+  try {
+    b = await start();
+    const pair = await b.pair(224);
+    const end = await b.finish();
+    return {
+      sessionCreateMs: b.sessionCreateMs,
+      pairMs: pair.timings.pairMs,
+      finite: pair.finite,
+      peakMemoryMb: end.peakMemoryMb,
+      memoryNote: end.memoryNote,
+    };
+  } catch (e) {
+    b?.kill();
+    return { error: errorMessage(e) };
+  }
+}
+
+async function q8File(fp32: string, dir: string): Promise<string> {
+  const out = join(dir, 'random-full-official-q8', 'model.safetensors');
+  if (existsSync(out)) return out;
+  mkdirSync(dirname(out), { recursive: true });
+  log(`writing the q8 copy ${out} ...`);
+  const src = await openFileSource(fp32);
+  try {
+    await convertCheckpointToQ8(src, await fileByteWriter(`${out}.partial`));
+  } finally {
+    await src.close();
+  }
+  const { rename } = await import('node:fs/promises');
+  await rename(`${out}.partial`, out);
+  return out;
+}
+
+const s = (ms: number): string => `${(ms / 1000).toFixed(1)} s`;
+const ok = (m: Measured | { error: string }): m is Measured => !('error' in m);
+
+function markdown(rows: Row[], header: string): string {
+  const lines = [
+    header,
+    '',
+    '| variant | weights | Chromium session create | node session create | ratio | Chromium pair | node pair | ratio | Chromium tree peak PSS | node peak RSS |',
+    '|---|---|---|---|---|---|---|---|---|---|',
+  ];
+  for (const r of rows) {
+    const c = r.chromium;
+    const n = r.node;
+    if (!ok(c) || !ok(n)) {
+      lines.push(
+        `| ${r.variant} | ${r.weights} | ${ok(c) ? '' : `FAILED: ${c.error}`} | ${ok(n) ? '' : n.error} | | | | | | |`,
+      );
+      continue;
+    }
+    lines.push(
+      `| ${r.variant} (${r.what}) | ${r.weights} | ${s(c.sessionCreateMs)} | ${s(n.sessionCreateMs)} | ` +
+        `${(c.sessionCreateMs / n.sessionCreateMs).toFixed(2)}x | ${s(c.pairMs)} | ${s(n.pairMs)} | ` +
+        `${(c.pairMs / n.pairMs).toFixed(2)}x | ${c.peakMemoryMb} MiB | ${n.peakMemoryMb} MiB |`,
+    );
+  }
+  lines.push(
+    '',
+    ...rows
+      .filter((r) => ok(r.chromium))
+      .map((r) => `- ${r.variant}@${r.weights}: ${(r.chromium as Measured).memoryNote}`),
+  );
+  return lines.join('\n');
+}
+
+export async function runBenchFootprint(argv: string[]): Promise<number> {
+  const { values } = parseCommandArgs('bench footprint', argv, {
+    options: {
+      variants: { type: 'string', default: 'url-whole-file,ranges,ranges@q8' },
+      threads: { type: 'string', default: '2' },
+      dir: { type: 'string' },
+      out: { type: 'string' },
+    },
+  });
+  const threads = Number(values.threads);
+  if (!Number.isInteger(threads) || threads < 1) throw new CliError(`--threads must be >= 1, got ${values.threads}`, 2);
+  const wanted = values.variants.split(',').map((v) => {
+    const [name, weights = 'fp32'] = v.trim().split('@');
+    if (!VARIANTS[name]) throw new CliError(`unknown variant '${name}' (${Object.keys(VARIANTS).join(', ')})`, 2);
+    if (weights !== 'fp32' && weights !== 'fp16' && weights !== 'q8')
+      throw new CliError(`variant weights are fp32, fp16 or q8, got '${weights}'`, 2);
+    return { name, weights: weights as Row['weights'] };
+  });
+  const machine = machineInfo(repoRoot);
+  const dir = values.dir ?? join(tmpdir(), 'reloc3r-footprint');
+  const fp32 = (await ensureRandomCheckpoint({ dir, log })).file;
+  const files: Record<Row['weights'], () => Promise<string>> = {
+    fp32: async () => fp32,
+    fp16: async () => (await ensureRandomCheckpoint({ dir, dtype: 'F16', log })).file,
+    q8: () => q8File(fp32, dir),
+  };
+  const paths = new Map<string, string>();
+  for (const w of new Set(wanted.map((v) => v.weights))) paths.set(`${w}.safetensors`, await files[w]());
+  const host = await startChromiumHost(repoRoot, paths, log);
+  const images = IMAGES.map((f) => join(repoRoot, 'public/examples', f));
+  const rows: Row[] = [];
+  try {
+    for (const v of wanted) {
+      const spec = VARIANTS[v.name];
+      const file = `${v.weights}.safetensors`;
+      log(`== ${v.name}@${v.weights}: onnxruntime-node, then Chromium`);
+      const node = await measure(() =>
+        startNodeBackend({
+          repoRoot,
+          which: 'node',
+          checkpoint: paths.get(file)!,
+          images,
+          threads,
+          id: 'node-cpu',
+          label: 'onnxruntime-node CPU',
+          log,
+        }),
+      );
+      const config: BenchConfig = {
+        id: `chromium-${v.name}`,
+        label: `Chromium WASM ${v.name}`,
+        backend: 'wasm',
+        computeType: 'float32',
+        threads,
+        loading: spec.loading,
+        ...(spec.memory ? { sessionMemory: spec.memory } : {}),
+      };
+      const chromium = await measure(() =>
+        host.open({ config, weights: file, modelLabel: `random full-size ${v.weights}` }),
+      );
+      const row = { variant: v.name, weights: v.weights, what: spec.what, node, chromium };
+      log(`  -> ${JSON.stringify(row)}`);
+      rows.push(row);
+    }
+  } finally {
+    await host.close();
+  }
+  const header =
+    `Machine: ${machineLine(machine)}; load average at start ${machine.loadAverage}. ` +
+    `Command: \`reloc3r bench footprint --variants ${values.variants} --threads ${threads}\`. ` +
+    `Chromium: WASM, ${threads} threads, cross-origin isolated, the app's bench page; node: onnxruntime-node CPU, ${threads} threads, byte ranges.`;
+  const md = markdown(rows, header);
+  if (values.out) {
+    writeFileSync(resolve(values.out), `${md}\n\n\`\`\`json\n${JSON.stringify(rows, null, 1)}\n\`\`\`\n`);
+  }
+  process.stdout.write(`${md}\n`);
+  return 0;
+}
