@@ -45,7 +45,7 @@ describe('local checkpoint files', () => {
     expect(r.index.tensors.size).toBe(102);
     expect(r.configFrom).toBe('config.json');
     expect(r.config.encEmbedDim).toBe(128);
-    expect(new Uint8Array(await r.weights.arrayBuffer())).toEqual(golden());
+    expect(Buffer.from(await r.weights.arrayBuffer()).equals(golden())).toBe(true);
     expect(r.weightsBytes).toBe(golden().byteLength);
     expect(r.origin).toBe('model.safetensors + config.json');
     const alone = await resolveLocalFiles([file('model.safetensors', golden())]);

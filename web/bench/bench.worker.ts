@@ -32,24 +32,6 @@ function sourceOf(weights: BenchWeights, size: number): ByteSource {
   };
 }
 
-/**
- * The weights as the app's worker holds them: a Blob as it is; a URL streamed into an OPFS file first (the app
- * loads catalog models from its OPFS cache), so the sessions read disk-backed slices as in the app.
- */
-async function appWeightsFile(weights: BenchWeights): Promise<Blob> {
-  if (weights.kind === 'blob') return weights.blob;
-  post({ type: 'status', message: 'copying the weights into OPFS (as the app caches them)' });
-  const res = await fetch(weights.url);
-  if (!res.ok || !res.body) throw new Error(`weights: HTTP ${res.status} for ${weights.url}`);
-  const handle = await (
-    await navigator.storage.getDirectory()
-  ).getFileHandle('bench-weights.safetensors', {
-    create: true,
-  });
-  await res.body.pipeTo(await handle.createWritable());
-  return handle.getFile();
-}
-
 async function indexOf(weights: BenchWeights, size: number): Promise<WeightIndex> {
   return readWeightIndex(sourceOf(weights, size));
 }
@@ -73,7 +55,13 @@ async function runJob(job: BenchJob): Promise<void> {
   const wholeFile = config.loading === 'url-whole-file';
   const url = m.weights.kind === 'url' ? m.weights.url : URL.createObjectURL(m.weights.blob);
   try {
-    const file = wholeFile ? null : await appWeightsFile(m.weights);
+    // The app's path: byte ranges of the file for each session (a Blob's slices, or Range requests for a URL:
+    // headless contexts give OPFS too little quota to hold a copy of the file as the app's cache does).
+    const ranges = wholeFile
+      ? null
+      : m.weights.kind === 'blob'
+        ? weightsSource(m.weights.blob)
+        : sourceOf(m.weights, m.weightsBytes);
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
     // ORT is imported here, lazily, so its pthread workers never run this file's top level.
@@ -85,7 +73,7 @@ async function runJob(job: BenchJob): Promise<void> {
       runtime,
       config: m.config,
       index,
-      ...(file ? { weights: weightsSource(file) } : { weights: url, layout: 'whole-file' }),
+      ...(ranges ? { weights: ranges } : { weights: url, layout: 'whole-file' }),
       backend: config.backend,
       computeType: config.computeType,
       sessionMemory: config.sessionMemory,

@@ -30,8 +30,8 @@ export interface BenchConfig {
   threads: number;
   /**
    * How the sessions get the weights. 'app' (default): what the app's worker does, each session's byte ranges
-   * read from the file (a URL is first copied into OPFS, as the app's cache holds it); 'url-whole-file': the
-   * earlier path, both sessions given the whole file by URL (ORT fetches it once per session).
+   * read from the file (a Blob's slices; for a URL, Range requests); 'url-whole-file': the earlier path, both
+   * sessions given the whole file by URL (ORT fetches it once per session).
    */
   loading?: 'app' | 'url-whole-file';
   /** ORT memory options to measure; unset: Reloc3rModel's defaults. */
