@@ -4,35 +4,18 @@
  */
 import * as ort from 'onnxruntime-web';
 import { memorySessionOptions } from './session-memory.ts';
-import type {
-  Backend,
-  ExternalDataEntry,
-  InferenceSession,
-  OrtRuntime,
-  SessionConfig,
-  SessionMemoryOptions,
-  Tensor,
-} from './types.ts';
+import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, SessionConfig, Tensor } from './types.ts';
 
 export interface OrtWebOptions {
   /** env.wasm.numThreads (needs crossOriginIsolated for > 1 in a browser). Unset: ORT's default. */
   numThreads?: number;
 }
 
-/**
- * WASM without MLAS prepacking: the packed copies of the Gemm weights, made while the originals still exist, kept
- * the wasm heap (which never shrinks) ~0.45 GB higher for the full-size model (Chromium tab tree 3.4 -> 2.9 GB)
- * with no measurable change in pair time (results/footprint-2026-12-16.md).
- */
-const WASM_MEMORY_DEFAULTS: SessionMemoryOptions = { prepacking: false };
-
 function sessionOptions(
   externalData: readonly ExternalDataEntry[],
   config: SessionConfig,
 ): InferenceSession.SessionOptions {
-  const memory = memorySessionOptions(
-    config.backend === 'wasm' ? { ...WASM_MEMORY_DEFAULTS, ...config.memory } : config.memory,
-  );
+  const memory = memorySessionOptions(config.memory);
   const opts: InferenceSession.SessionOptions = {
     executionProviders: [config.backend === 'webgpu' ? 'webgpu' : 'wasm'],
     ...memory.options,
