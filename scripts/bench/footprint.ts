@@ -31,7 +31,7 @@ const VARIANTS: Record<string, { what: string; loading: BenchConfig['loading']; 
     what: 'whole file by URL to both sessions (the earlier app path)',
     loading: 'url-whole-file',
   },
-  ranges: { what: "each session's byte ranges from the OPFS file, freed once it exists (the app now)", loading: 'app' },
+  ranges: { what: "each session's byte ranges, freed once it exists (the app now)", loading: 'app' },
   'ranges-prepack': {
     what: 'ranges, MLAS prepacking on',
     loading: 'app',
