@@ -3,6 +3,8 @@
  * and how far apart they are, each database camera's ray (its centre along its predicted translation direction),
  * the least-squares centre and its perpendicular distance to every ray, and the conditioning next to the
  * degeneracy threshold, with a plain-words reason when the centre is unreliable. Same maths as averageMotion.
+ * With `inliers` (the robust variant's choice) the averaging uses those views only, as robustAverageMotion does;
+ * every view's candidate and ray is still listed, flagged, and measured against the inliers' centre and median.
  */
 import { cross3, norm3, sub3 } from './mat3.ts';
 import { rotationOf, translationOf, type Mat3Rows, type Mat4Rows } from './mat4.ts';
@@ -21,6 +23,8 @@ export interface MotionRay {
   direction: number[];
   /** Perpendicular distance from the least-squares centre to this ray's line, world units. */
   distanceToCentre: number;
+  /** Whether the averaging used this view (always, unless robust inlier selection left it out). */
+  inlier: boolean;
 }
 
 export type DegeneracyReason = 'ok' | 'parallel-rays' | 'too-few-rays' | 'rotation-collapsed';
@@ -32,7 +36,9 @@ export interface MotionExplanation {
   candidateAnglesDeg: number[][];
   /** Angle from each candidate to the averaged rotation, degrees. */
   candidateToAverageDeg: number[];
-  /** Largest angle between two candidates, degrees. */
+  /** Indices of the views the averaging used, ascending (all of them unless robust inlier selection ran). */
+  inliers: number[];
+  /** Largest angle between two candidates the averaging used, degrees. */
   maxCandidateAngleDeg: number;
   /** maxCandidateAngleDeg > ROTATION_DISAGREEMENT_DEG. */
   rotationsDisagree: boolean;
@@ -66,37 +72,73 @@ function explain(reason: DegeneracyReason, maxRayAngleDeg: number, threshold: nu
         'determined and a small direction error moves the centre far.'
       );
     case 'too-few-rays':
-      return 'Fewer than two database views gave a direction, so the rays cannot be intersected.';
+      return 'Fewer than two of the database views used gave a direction, so the rays cannot be intersected.';
     case 'rotation-collapsed':
       return 'The rotation candidates cancelled out in the median (opposite quaternion signs); the rotation is unreliable.';
   }
 }
 
-/** Explains averageMotion(dbCamToWorld, T_dbFromQuery) step by step (same inputs and conventions). */
+export interface ExplainOptions extends MotionAverageOptions {
+  /** The views the averaging used (robustAverageMotion's `inliers`); default all. */
+  inliers?: readonly number[];
+}
+
+function checkedInliers(inliers: readonly number[] | undefined, n: number): number[] {
+  if (inliers === undefined) return [...Array(n).keys()];
+  const sorted = [...new Set(inliers)].sort((a, b) => a - b);
+  if (sorted.length === 0 || sorted.some((i) => !Number.isInteger(i) || i < 0 || i >= n)) {
+    throw new Error(
+      `explainMotionAverage: inliers must be distinct view indices in [0, ${n}), got [${inliers.join(', ')}]`,
+    );
+  }
+  return sorted;
+}
+
+/**
+ * Explains averageMotion(dbCamToWorld, T_dbFromQuery) step by step (same inputs and conventions); with
+ * options.inliers, averageMotion on those views only (what robustAverageMotion returns).
+ */
 export function explainMotionAverage(
   dbCamToWorld: Mat4Rows[],
   T_dbFromQuery: Mat4Rows[],
-  options: MotionAverageOptions = {},
+  options: ExplainOptions = {},
 ): MotionExplanation {
-  const result = averageMotion(dbCamToWorld, T_dbFromQuery, options);
+  const all = averageMotion(dbCamToWorld, T_dbFromQuery, options);
+  const inliers = checkedInliers(options.inliers, dbCamToWorld.length);
+  const isInlier = (i: number): boolean => inliers.includes(i);
+  const result =
+    inliers.length === dbCamToWorld.length
+      ? all
+      : averageMotion(
+          inliers.map((i) => dbCamToWorld[i]),
+          inliers.map((i) => T_dbFromQuery[i]),
+          options,
+        );
   const degenerateBelow = options.degenerateBelow ?? DEGENERATE_CONDITIONING;
-  const rotationCandidates = result.candidates.map((C) => rotationOf(C));
+  const rotationCandidates = all.candidates.map((C) => rotationOf(C));
   const candidateAnglesDeg = rotationCandidates.map((Ri) => rotationCandidates.map((Rj) => rotationErrorDeg(Ri, Rj)));
   const averaged = rotationOf(result.camToWorld);
-  const maxCandidateAngleDeg = Math.max(0, ...candidateAnglesDeg.flat());
+  const maxCandidateAngleDeg = Math.max(0, ...inliers.flatMap((i) => inliers.map((j) => candidateAnglesDeg[i][j])));
   const centre = translationOf(result.camToWorld);
   const rays: MotionRay[] = [];
-  result.candidates.forEach((C, i) => {
+  all.candidates.forEach((C, i) => {
     const origin = translationOf(dbCamToWorld[i]);
     const v = sub3(translationOf(C), origin);
     const n = norm3(v);
     if (!(n > 0)) return; // a zero translation has no direction (triangulation skips it too)
     const direction = v.map((x) => x / n);
-    rays.push({ view: i, origin, direction, distanceToCentre: distanceToLine(centre, origin, direction) });
+    rays.push({
+      view: i,
+      origin,
+      direction,
+      distanceToCentre: distanceToLine(centre, origin, direction),
+      inlier: isInlier(i),
+    });
   });
-  const collapsed = result.degenerate && result.conditioning >= degenerateBelow && rays.length >= 2;
+  const usedRays = rays.filter((r) => r.inlier).length;
+  const collapsed = result.degenerate && result.conditioning >= degenerateBelow && usedRays >= 2;
   const reason: DegeneracyReason =
-    rays.length < 2
+    usedRays < 2
       ? 'too-few-rays'
       : result.conditioning < degenerateBelow
         ? 'parallel-rays'
@@ -107,6 +149,7 @@ export function explainMotionAverage(
     rotationCandidates,
     candidateAnglesDeg,
     candidateToAverageDeg: rotationCandidates.map((R) => rotationErrorDeg(R, averaged)),
+    inliers,
     maxCandidateAngleDeg,
     rotationsDisagree: maxCandidateAngleDeg > ROTATION_DISAGREEMENT_DEG,
     rays,

@@ -2,14 +2,16 @@
  * What motion averaging did for one localized frame, drawn into a trajectory scene: each database camera's ray
  * (from its centre along its predicted direction, as a full line through and past the least-squares centre), the
  * centre itself, the perpendicular from the centre to each ray, and each rotation candidate as a small OpenCV axes
- * triad at the centre (x red, y green, z blue, each candidate's own shade). Input is plain data in OpenCV world
- * coordinates (keyframe A's camera frame); opencv-to-three.ts converts.
+ * triad at the centre (x red, y green, z blue, each candidate's own shade). A ray the averaging left out (robust
+ * inlier selection) is dashed. Input is plain data in OpenCV world coordinates (the scene's world: keyframe A's
+ * camera, or a database's frame); opencv-to-three.ts converts.
  */
 import {
   BufferGeometry,
   Float32BufferAttribute,
   Group,
   LineBasicMaterial,
+  LineDashedMaterial,
   LineSegments,
   Mesh,
   MeshBasicMaterial,
@@ -25,6 +27,8 @@ export interface MotionOverlayRay {
   /** Unit direction (OpenCV world). */
   direction: number[];
   color: number;
+  /** Left out of the averaging (drawn dashed). */
+  outlier?: boolean;
 }
 
 export interface MotionOverlayData {
@@ -50,6 +54,15 @@ function segments(points: Vector3[], color: number | number[][]): LineSegments<B
   return new LineSegments(geometry, new LineBasicMaterial({ color }));
 }
 
+function dashed(points: Vector3[], color: number, dash: number): LineSegments<BufferGeometry, LineDashedMaterial> {
+  const line = new LineSegments(
+    new BufferGeometry().setFromPoints(points),
+    new LineDashedMaterial({ color, dashSize: dash, gapSize: dash }),
+  );
+  line.computeLineDistances();
+  return line;
+}
+
 /** Axis colour (x red, y green, z blue) for candidate k, darker for later candidates so triads can be told apart. */
 function axisRgb(axis: 0 | 1 | 2, k: number): number[] {
   const bright = Math.max(0.4, 1 - 0.25 * k);
@@ -73,8 +86,10 @@ export class MotionOverlay {
     for (const r of data.rays) {
       const end = r.origin.map((x, k) => x + reach * r.direction[k]);
       this.drawnRays.push({ start: [...r.origin], end });
-      const line = segments([v3(r.origin), v3(end)], r.color);
-      line.name = 'ray';
+      const line = r.outlier
+        ? dashed([v3(r.origin), v3(end)], r.color, reach / 40)
+        : segments([v3(r.origin), v3(end)], r.color);
+      line.name = r.outlier ? 'outlier-ray' : 'ray';
       this.object.add(line);
       // Perpendicular from the centre to the ray's closest point.
       const w = centre.map((x, k) => x - r.origin[k]);
@@ -110,7 +125,7 @@ export class MotionOverlay {
     this.object.traverse((o) => {
       if (o instanceof LineSegments || o instanceof Mesh) {
         o.geometry.dispose();
-        (o.material as LineBasicMaterial | MeshBasicMaterial).dispose();
+        (o.material as LineBasicMaterial | LineDashedMaterial | MeshBasicMaterial).dispose();
       }
     });
   }

@@ -2,6 +2,7 @@
 import { describe, expect, it } from 'vitest';
 import { invertRigid, multiply4, rigidFromRt, type Mat4Rows } from '../../src/geometry/mat4.ts';
 import { explainMotionAverage, ROTATION_DISAGREEMENT_DEG } from '../../src/geometry/motion-diagnostics.ts';
+import { robustAverageMotion } from '../../src/geometry/robust-motion-averaging.ts';
 
 /** Rotation about a unit axis by `deg` (Rodrigues, written out here independently of src/geometry). */
 function axisAngle(axis: number[], deg: number): number[][] {
@@ -101,5 +102,44 @@ describe('explainMotionAverage', () => {
     expect(e.rays[0].view).toBe(0);
     expect(e.reason).toBe('too-few-rays');
     expect(e.degenerate).toBe(true);
+  });
+
+  describe('robust inliers', () => {
+    // Four database cameras around the query; view 2's head is 40° off in rotation and points elsewhere.
+    const four: Mat4Rows[] = [
+      ...db,
+      rigidFromRt(axisAngle([0, 1, 0], 15), [-1, 0.2, 0.5]),
+      rigidFromRt(axisAngle([1, 0, 0], 10), [0.5, -1, 0]),
+    ];
+    const heads = four.map((d, i) => relative(d, query, 0.5 + i));
+    heads[2] = multiply4(heads[2], rigidFromRt(axisAngle([1, 1, 0], 40), [0.8, 0.3, 0]));
+
+    it('the robust choice: centre, rotation and conditioning are robustAverageMotion’s; the outlier is flagged', () => {
+      const robust = robustAverageMotion(four, heads);
+      expect(robust.inliers).toEqual([0, 1, 3]);
+      const e = explainMotionAverage(four, heads, { inliers: robust.inliers });
+      expect(e.camToWorld).toEqual(robust.camToWorld);
+      expect(e.conditioning).toBe(robust.conditioning);
+      expect(e.degenerate).toBe(robust.degenerate);
+      expect(e.inliers).toEqual([0, 1, 3]);
+      expect(e.rays.map((r) => r.inlier)).toEqual([true, true, false, true]);
+      expect(e.rotationCandidates).toHaveLength(4);
+      // Inliers: exact heads, so on their rays and at their rotation; the outlier is far from both.
+      for (const r of e.rays) {
+        if (r.inlier) expect(r.distanceToCentre).toBeLessThan(1e-9);
+        else expect(r.distanceToCentre).toBeGreaterThan(0.1);
+      }
+      expect(e.candidateToAverageDeg[2]).toBeCloseTo(40, 6);
+      expect(e.maxCandidateAngleDeg).toBeLessThan(1e-6); // among the views used
+      expect(e.rotationsDisagree).toBe(false);
+    });
+
+    it('without inliers every view is used (the plain average); bad inlier lists are refused', () => {
+      const e = explainMotionAverage(four, heads);
+      expect(e.inliers).toEqual([0, 1, 2, 3]);
+      expect(e.maxCandidateAngleDeg).toBeCloseTo(40, 6);
+      expect(() => explainMotionAverage(four, heads, { inliers: [] })).toThrow(/inliers must be distinct/);
+      expect(() => explainMotionAverage(four, heads, { inliers: [4] })).toThrow(/\[0, 4\)/);
+    });
   });
 });

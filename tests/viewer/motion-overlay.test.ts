@@ -1,6 +1,6 @@
 /** MotionOverlay: the drawn rays start at the database centres and run along the explanation's directions. */
 import { describe, expect, it } from 'vitest';
-import type { LineSegments, Mesh } from 'three';
+import { LineDashedMaterial, type LineSegments, type Mesh } from 'three';
 import { invertRigid, multiply4, rigidFromRt } from '../../src/geometry/mat4.ts';
 import { explainMotionAverage } from '../../src/geometry/motion-diagnostics.ts';
 import { MotionOverlay } from '../../src/viewer/motion-overlay.ts';
@@ -61,5 +61,21 @@ describe('MotionOverlay', () => {
     expect(Math.max(...e.rays.map((r) => r.distanceToCentre))).toBeGreaterThan(1e-4);
     expect(overlay.object.children.filter((o) => o.name === 'rotation-candidate')).toHaveLength(2);
     overlay.dispose();
+  });
+
+  it('a ray the averaging left out is drawn dashed along the same line', () => {
+    const withOutlier = new MotionOverlay({
+      rays: e.rays.map((r, i) => ({ ...r, color: 0xff0000, outlier: i === 1 })),
+      centre: e.centre,
+      rotationCandidates: [],
+      axesLength: 0.2,
+    });
+    const names = withOutlier.object.children.filter((o) => /ray$/.test(o.name)).map((o) => o.name);
+    expect(names).toEqual(['ray', 'outlier-ray']);
+    const dashed = withOutlier.object.children.find((o) => o.name === 'outlier-ray') as LineSegments;
+    expect(dashed.material).toBeInstanceOf(LineDashedMaterial);
+    expect(dashed.geometry.getAttribute('lineDistance')).toBeDefined();
+    expect(withOutlier.drawnRays[1].start).toEqual(e.rays[1].origin);
+    withOutlier.dispose();
   });
 });

@@ -14,7 +14,8 @@ import { stat } from '../../ui/stat.ts';
 import { h, setText, show, uniqueId } from '../../ui/dom.ts';
 import type { Store } from '../../shell/state.ts';
 import type { VideoActions } from '../controller.ts';
-import { explainFrame, motionOverlayData } from '../explain/frame-explanation.ts';
+import { motionOverlayData } from '../../motion-explain/view-explanation.ts';
+import { explainFrame } from '../explain/frame-explanation.ts';
 import { effectiveKeyframes, type FrameItem, type VideoModeState } from '../state.ts';
 
 const STRIP_HEIGHT = 54;

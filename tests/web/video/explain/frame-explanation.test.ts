@@ -3,7 +3,8 @@ import { describe, expect, it } from 'vitest';
 import { averageMotion } from '../../../../src/geometry/motion-averaging.ts';
 import { identity4, invertRigid, multiply4, rigidFromRt, translationOf } from '../../../../src/geometry/mat4.ts';
 import type { FrameLocalization } from '../../../../src/worker/protocol.ts';
-import { DATABASE_COLORS, explainFrame, motionOverlayData } from '../../../../web/video/explain/frame-explanation.ts';
+import { DATABASE_COLORS, explainFrame } from '../../../../web/video/explain/frame-explanation.ts';
+import { motionOverlayData } from '../../../../web/motion-explain/view-explanation.ts';
 
 const rotY = (deg: number) => {
   const a = (deg * Math.PI) / 180;
