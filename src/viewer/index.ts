@@ -9,7 +9,7 @@ export {
   type TrajectoryFrame,
   type TrajectorySceneOptions,
 } from './trajectory-scene.ts';
-export { MapScene, MAP_COLORS, type MapQuery } from './map-scene.ts';
+export { MapScene, MAP_COLORS, type MapQuery, type MapSceneOptions } from './map-scene.ts';
 export { type FrustumImage, HIGHLIGHT_COLOR } from './camera-frustum.ts';
 export { MOTION_OVERLAY_COLORS, type MotionOverlayData, type MotionOverlayRay } from './motion-overlay.ts';
 export type { ViewerInfo, ViewerOptions } from './orbit-viewer.ts';

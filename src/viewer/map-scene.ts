@@ -1,14 +1,21 @@
 /**
  * The map view of visual localization against a posed database: every database camera as a frustum (grey-blue,
  * no image), each localized query as a frustum (green; red when its centre was flagged degenerate) with a line to
- * each database camera it was localized against. World = the database's. Until the user moves the view, every
- * change re-frames the whole map. Renders on demand only.
+ * each database camera it was localized against. World = the database's. One query can be selected (yellow,
+ * larger; clicking or tapping its frustum selects it and calls onSelect, frustum-picker.ts), and one query's
+ * motion-averaging rays drawn (MotionOverlay). Until the user moves the view, every change re-frames the whole
+ * map. Renders on demand only.
  *
  * API
  *   new MapScene(canvas, options?)
  *   .setDatabase(cameras: Mat4Rows[]): void        replace the database frusta (clears the queries)
  *   .addQuery(query: MapQuery): void               add, or replace the query with the same index
- *   .clearQueries(): void
+ *   .clearQueries(): void                          (also clears the selection and the overlay)
+ *   .selectQuery(index | null) / .selectedIndex    highlight one query (kept if that query arrives later)
+ *   .onSelect: ((index) => void) | null            called when a click or tap hits a query's frustum
+ *   .queryAt(clientX, clientY): number | null      the query under a viewport point
+ *   .screenPositionOf(index): { x, y } | null      CSS px of a query's image-plane centre (for tests, labels)
+ *   .setMotionOverlay(data | null) / .motionOverlay   draw (or remove) one query's rays, centre and candidates
  *   .databaseCount / .queryCount: number
  *   .setFrustumScale(s) / resetView() / requestRender() / renderNow() / resize() / info() / dispose()
  */
@@ -16,6 +23,8 @@ import { BufferGeometry, LineBasicMaterial, LineSegments, Vector3 } from 'three'
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import { CameraFrustum, type FrustumImage } from './camera-frustum.ts';
 import { checkFrustumScale, CoreScene } from './core-scene.ts';
+import { FrustumPicker, screenPositionOf } from './frustum-picker.ts';
+import { MotionOverlaySlot, type MotionOverlay, type MotionOverlayData } from './motion-overlay.ts';
 import type { ViewerOptions } from './orbit-viewer.ts';
 
 export interface MapQuery {
@@ -35,18 +44,41 @@ interface Placed {
   centre: Vector3;
 }
 
+export interface MapSceneOptions extends ViewerOptions {
+  frustumScale?: number;
+  onSelect?: (index: number) => void;
+}
+
 export class MapScene extends CoreScene {
+  onSelect: ((index: number) => void) | null;
   private database: Placed[] = [];
   private readonly queries = new Map<number, Placed & { links: LineSegments<BufferGeometry, LineBasicMaterial> }>();
   private frustumScale: number;
   private autoFrame = true;
+  private selected: number | null = null;
+  private readonly picker: FrustumPicker;
+  private readonly overlay: MotionOverlaySlot;
 
-  constructor(canvas: HTMLCanvasElement, options: ViewerOptions & { frustumScale?: number } = {}) {
+  constructor(canvas: HTMLCanvasElement, options: MapSceneOptions = {}) {
     super('MapScene', canvas, options);
     this.frustumScale = options.frustumScale ?? 0.1;
+    this.onSelect = options.onSelect ?? null;
     this.core.onUserMove(() => {
       this.autoFrame = false;
     });
+    this.picker = new FrustumPicker(this.core, (index) => {
+      this.selectQuery(index);
+      this.onSelect?.(index);
+    });
+    this.overlay = new MotionOverlaySlot(this.core.content);
+  }
+
+  get selectedIndex(): number | null {
+    return this.selected;
+  }
+
+  get motionOverlay(): MotionOverlay | null {
+    return this.overlay.current;
   }
 
   get databaseCount(): number {
@@ -91,6 +123,8 @@ export class MapScene extends CoreScene {
     this.removeQuery(q.index);
     const placed = this.place(q.camToWorld, q.degenerate ? MAP_COLORS.degenerate : MAP_COLORS.query, q.image, q.aspect);
     const points = q.database.flatMap((d) => [placed.centre, this.database[d].centre]);
+    if (this.selected === q.index) placed.frustum.setHighlighted(true);
+    this.picker.add(placed.frustum.pickTarget, q.index);
     const links = new LineSegments(
       new BufferGeometry().setFromPoints(points),
       new LineBasicMaterial({ color: MAP_COLORS.link, transparent: true, opacity: 0.7 }),
@@ -103,6 +137,32 @@ export class MapScene extends CoreScene {
   clearQueries(): void {
     this.assertLive();
     for (const i of [...this.queries.keys()]) this.removeQuery(i);
+    this.selected = null;
+    this.overlay.set(null);
+    this.core.requestRender();
+  }
+
+  selectQuery(index: number | null): void {
+    this.assertLive();
+    if (index === this.selected) return;
+    if (this.selected !== null) this.queries.get(this.selected)?.frustum.setHighlighted(false);
+    this.selected = index;
+    if (index !== null) this.queries.get(index)?.frustum.setHighlighted(true);
+    this.core.requestRender();
+  }
+
+  queryAt(clientX: number, clientY: number): number | null {
+    return this.disposed ? null : this.picker.at(clientX, clientY);
+  }
+
+  screenPositionOf(index: number): { x: number; y: number } | null {
+    const q = this.queries.get(index);
+    return q && !this.disposed ? screenPositionOf(this.core, q.frustum) : null;
+  }
+
+  setMotionOverlay(data: MotionOverlayData | null): void {
+    this.assertLive();
+    this.overlay.set(data);
     this.core.requestRender();
   }
 
@@ -120,6 +180,9 @@ export class MapScene extends CoreScene {
   }
 
   protected disposeContent(): void {
+    this.picker.dispose();
+    this.overlay.set(null);
+    this.onSelect = null;
     for (const i of [...this.queries.keys()]) this.removeQuery(i);
     for (const d of this.database) d.frustum.dispose();
     this.database = [];
@@ -128,6 +191,7 @@ export class MapScene extends CoreScene {
   private removeQuery(index: number): void {
     const q = this.queries.get(index);
     if (!q) return;
+    this.picker.remove(q.frustum.pickTarget);
     q.frustum.dispose();
     q.links.removeFromParent();
     q.links.geometry.dispose();

@@ -130,3 +130,17 @@ export class MotionOverlay {
     });
   }
 }
+
+/** The one overlay a scene shows at a time, inside `parent` (a scene's content group). */
+export class MotionOverlaySlot {
+  current: MotionOverlay | null = null;
+
+  constructor(private readonly parent: Group) {}
+
+  /** Replaces what is drawn (null: nothing). */
+  set(data: MotionOverlayData | null): void {
+    this.current?.dispose();
+    this.current = data ? new MotionOverlay(data) : null;
+    if (this.current) this.parent.add(this.current.object);
+  }
+}

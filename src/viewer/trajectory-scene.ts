@@ -1,8 +1,8 @@
 /**
  * The video-localization view: one frustum per frame (thumbnail textures), streamed in as results arrive, a
  * trajectory line through the camera centres in frame order, keyframes highlighted (orange, larger), degenerate
- * frames marked (red), one selected frame (yellow, larger), and picking: clicking a frustum selects that frame
- * and calls onSelect(index). A click is a press and release that moved less than 5 px (orbit drags don't select).
+ * frames marked (red), one selected frame (yellow, larger), and picking (frustum-picker.ts): clicking a frustum
+ * selects that frame and calls onSelect(index).
  * Until the user moves the view, every addFrame re-frames the whole trajectory. Renders on demand only.
  *
  * API
@@ -21,11 +21,12 @@
  *   .resetView(): void
  *   .requestRender() / .renderNow() / .resize() / .info() / .dispose()   as in PairScene
  */
-import { BufferGeometry, Line, LineBasicMaterial, Raycaster, Vector2, Vector3, type Object3D } from 'three';
+import { BufferGeometry, Line, LineBasicMaterial, Vector3 } from 'three';
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import { CameraFrustum, DEFAULT_FRUSTUM_COLOR, type FrustumImage } from './camera-frustum.ts';
 import { checkFrustumScale, CoreScene, disposeLine } from './core-scene.ts';
-import { MotionOverlay, type MotionOverlayData } from './motion-overlay.ts';
+import { FrustumPicker, screenPositionOf } from './frustum-picker.ts';
+import { MotionOverlaySlot, type MotionOverlay, type MotionOverlayData } from './motion-overlay.ts';
 import type { ViewerOptions } from './orbit-viewer.ts';
 
 export interface TrajectoryFrame {
@@ -53,7 +54,6 @@ export const TRAJECTORY_COLORS = {
   line: 0xe6e8ee,
 } as const;
 const KEYFRAME_SIZE = 1.5;
-const CLICK_SLOP_PX = 5;
 
 interface FrameRecord {
   frustum: CameraFrustum;
@@ -64,14 +64,12 @@ interface FrameRecord {
 export class TrajectoryScene extends CoreScene {
   onSelect: ((index: number) => void) | null;
   private readonly frames = new Map<number, FrameRecord>();
-  private readonly byPickTarget = new Map<Object3D, number>();
   private line: Line<BufferGeometry, LineBasicMaterial> | null = null;
   private frustumScale: number;
   private selected: number | null = null;
   private autoFrame = true;
-  private pressedAt: [number, number] | null = null;
-  private readonly raycaster = new Raycaster();
-  private overlay: MotionOverlay | null = null;
+  private readonly picker: FrustumPicker;
+  private readonly overlay: MotionOverlaySlot;
 
   constructor(canvas: HTMLCanvasElement, options: TrajectorySceneOptions = {}) {
     super('TrajectoryScene', canvas, options);
@@ -80,8 +78,11 @@ export class TrajectoryScene extends CoreScene {
     this.core.onUserMove(() => {
       this.autoFrame = false;
     });
-    canvas.addEventListener('pointerdown', this.onPointerDown);
-    canvas.addEventListener('click', this.onClick);
+    this.picker = new FrustumPicker(this.core, (index) => {
+      this.selectFrame(index);
+      this.onSelect?.(index);
+    });
+    this.overlay = new MotionOverlaySlot(this.core.content);
   }
 
   get selectedIndex(): number | null {
@@ -118,7 +119,7 @@ export class TrajectoryScene extends CoreScene {
     this.removeFrame(frame.index);
     const centre = new Vector3().setFromMatrixPosition(frustum.object.matrix);
     this.frames.set(frame.index, { frustum, centre, isKeyframe });
-    this.byPickTarget.set(frustum.pickTarget, frame.index);
+    this.picker.add(frustum.pickTarget, frame.index);
     this.core.content.add(frustum.object);
     this.rebuildLine();
     if (this.autoFrame) this.core.resetView();
@@ -135,44 +136,21 @@ export class TrajectoryScene extends CoreScene {
   }
 
   frameAt(clientX: number, clientY: number): number | null {
-    if (this.disposed || this.frames.size === 0) return null;
-    const rect = this.core.canvas.getBoundingClientRect();
-    if (rect.width === 0 || rect.height === 0) return null;
-    const ndc = new Vector2(
-      ((clientX - rect.left) / rect.width) * 2 - 1,
-      -(((clientY - rect.top) / rect.height) * 2 - 1),
-    );
-    this.core.camera.updateMatrixWorld();
-    this.core.content.updateMatrixWorld(true);
-    this.raycaster.setFromCamera(ndc, this.core.camera);
-    const hits = this.raycaster.intersectObjects([...this.byPickTarget.keys()], false);
-    for (const h of hits) {
-      const index = this.byPickTarget.get(h.object);
-      if (index !== undefined) return index;
-    }
-    return null;
+    return this.disposed ? null : this.picker.at(clientX, clientY);
   }
 
   screenPositionOf(index: number): { x: number; y: number } | null {
     const rec = this.frames.get(index);
-    if (!rec || this.disposed) return null;
-    this.core.camera.updateMatrixWorld();
-    const p = rec.frustum.imagePlaneCenter().project(this.core.camera);
-    if (p.z < -1 || p.z > 1) return null;
-    const w = this.core.canvas.clientWidth;
-    const h = this.core.canvas.clientHeight;
-    return { x: ((p.x + 1) / 2) * w, y: ((1 - p.y) / 2) * h };
+    return rec && !this.disposed ? screenPositionOf(this.core, rec.frustum) : null;
   }
 
   get motionOverlay(): MotionOverlay | null {
-    return this.overlay;
+    return this.overlay.current;
   }
 
   setMotionOverlay(data: MotionOverlayData | null): void {
     this.assertLive();
-    this.overlay?.dispose();
-    this.overlay = data ? new MotionOverlay(data) : null;
-    if (this.overlay) this.core.content.add(this.overlay.object);
+    this.overlay.set(data);
     this.core.requestRender();
   }
 
@@ -188,8 +166,7 @@ export class TrajectoryScene extends CoreScene {
     this.assertLive();
     for (const index of [...this.frames.keys()]) this.removeFrame(index);
     this.selected = null;
-    this.overlay?.dispose();
-    this.overlay = null;
+    this.overlay.set(null);
     this.rebuildLine();
     this.autoFrame = true;
     this.core.resetView();
@@ -201,19 +178,17 @@ export class TrajectoryScene extends CoreScene {
   }
 
   protected disposeContent(): void {
-    this.core.canvas.removeEventListener('pointerdown', this.onPointerDown);
-    this.core.canvas.removeEventListener('click', this.onClick);
+    this.picker.dispose();
     for (const index of [...this.frames.keys()]) this.removeFrame(index);
     this.disposeLine();
-    this.overlay?.dispose();
-    this.overlay = null;
+    this.overlay.set(null);
     this.onSelect = null;
   }
 
   private removeFrame(index: number): void {
     const rec = this.frames.get(index);
     if (!rec) return;
-    this.byPickTarget.delete(rec.frustum.pickTarget);
+    this.picker.remove(rec.frustum.pickTarget);
     rec.frustum.dispose();
     this.frames.delete(index);
   }
@@ -233,18 +208,4 @@ export class TrajectoryScene extends CoreScene {
     if (this.line) disposeLine(this.line);
     this.line = null;
   }
-
-  private readonly onPointerDown = (e: PointerEvent): void => {
-    this.pressedAt = e.button === 0 ? [e.clientX, e.clientY] : null;
-  };
-
-  private readonly onClick = (e: MouseEvent): void => {
-    const start = this.pressedAt;
-    this.pressedAt = null;
-    if (!start || Math.hypot(e.clientX - start[0], e.clientY - start[1]) > CLICK_SLOP_PX) return;
-    const index = this.frameAt(e.clientX, e.clientY);
-    if (index === null) return;
-    this.selectFrame(index);
-    this.onSelect?.(index);
-  };
 }
