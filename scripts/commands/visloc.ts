@@ -32,7 +32,7 @@ Retrieval (default: all database images):
   --res          network input: 512 (default) or 224
   --json         one JSON object on stdout: {"queries": [{"name", "camToWorld" (4x4 row-major), "database"
                  (names used, retrieval order), "scores", "inliers", "degenerate", "conditioning",
-                 "maxRayAngleDeg", "timingsMs", and with GT "error" {"t_m", "r_deg"} and "retrievedGt"
+                 "maxRayAngleDeg", "T_dbFromQuery" (raw head per database image used), "timingsMs", and with GT "error" {"t_m", "r_deg"} and "retrievedGt"
                  [{"rotDeg", "distM"}] per database image used}], "database", ...}
   --tum PATH     queries as TUM text (timestamp from a numeric file name, else the query's position)
   --colmap DIR   queries as a COLMAP text model (nominal intrinsics, ${NOMINAL_FOV_DEG} deg on the long side)
@@ -113,6 +113,7 @@ export function queryJson(run: VislocRun) {
       conditioning: r.conditioning,
       maxRayAngleDeg: r.maxRayAngleDeg,
       signConsistent: r.signConsistent,
+      T_dbFromQuery: r.T_dbFromQuery,
       timingsMs: r.timingsMs,
       ...(gt
         ? {

@@ -1,8 +1,11 @@
 /**
  * Visual-localization results as the project's pose files (src/geometry/formats writers), one way for the CLI
  * (`reloc3r visloc --poses-json/--tum/--colmap`) and the app's map mode: the poses JSON holds the database
- * (keyframe: true, its given poses) then the queries (degenerate, conditioning); TUM and COLMAP hold the queries
- * only (the database is the input). TUM timestamps: a numeric file name, else the query's position.
+ * (keyframe: true, its given poses) then the queries (degenerate, conditioning), and a `localization` block with
+ * each query's averaging inputs (the database images used, in retrieval order, their raw heads T_dbFromQuery and
+ * the robust inliers), from which src/geometry's averageMotion / explainMotionAverage give the query's pose again;
+ * TUM and COLMAP hold the queries only (the database is the input). TUM timestamps: a numeric file name, else the
+ * query's position.
  */
 import { nominalPinholeModel, writeColmapText, type ColmapText } from '../geometry/formats/colmap.ts';
 import { writePosesJson } from '../geometry/formats/poses-json.ts';
@@ -15,13 +18,40 @@ export interface ExportedQuery {
   camToWorld: Mat4Rows;
   degenerate: boolean;
   conditioning: number;
+  /** The averaging's inputs (LocalizedQuery has them): database images used, raw heads, robust inliers. */
+  retrieved?: readonly { index: number; name: string }[];
+  T_dbFromQuery?: readonly Mat4Rows[];
+  inliers?: readonly number[] | null;
+}
+
+/** Per query, what its motion averaging used (written only for queries that carry it). */
+function localizationBlock(queries: readonly ExportedQuery[]) {
+  return {
+    queries: queries.flatMap((q) =>
+      q.retrieved && q.T_dbFromQuery
+        ? [
+            {
+              index: q.index,
+              name: q.name,
+              database: q.retrieved.map((d) => d.name),
+              databaseIndex: q.retrieved.map((d) => d.index),
+              T_dbFromQuery: q.T_dbFromQuery,
+              inliers: q.inliers ?? null,
+            },
+          ]
+        : [],
+    ),
+    convention:
+      'T_dbFromQuery[k]: X_db = T X_query for database image database[k] (the view-2 head, translation up to ' +
+      'scale); inliers: positions in database kept by robust averaging, null without it',
+  };
 }
 
 export function vislocPosesJson(
   database: readonly { name: string; camToWorld: Mat4Rows }[],
   queries: readonly ExportedQuery[],
 ): string {
-  return writePosesJson({
+  const poses = writePosesJson({
     frames: [
       ...database.map((d) => ({ name: d.name, camToWorld: d.camToWorld, keyframe: true })),
       ...queries.map((q) => ({
@@ -33,6 +63,9 @@ export function vislocPosesJson(
       })),
     ],
   });
+  if (!queries.some((q) => q.retrieved && q.T_dbFromQuery)) return poses;
+  const doc = { ...(JSON.parse(poses) as Record<string, unknown>), localization: localizationBlock(queries) };
+  return `${JSON.stringify(doc, null, 1)}\n`;
 }
 
 export function vislocTum(queries: readonly ExportedQuery[], databaseName: string): string {

@@ -20,6 +20,9 @@ export interface MapActions {
   setTop(text: string): void;
   setRobust(on: boolean): void;
   setFrustumScale(scale: number): void;
+  /** Explain this query (a localized one; null: none). Display only: nothing runs. */
+  select(index: number | null): void;
+  setShowRays(on: boolean): void;
   setResolution(resolution: 224 | 512): void;
   run(): void;
   cancel(): void;
@@ -145,6 +148,13 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
     setFrustumScale(scale) {
       if (Number.isFinite(scale) && scale > 0) set({ frustumScale: scale });
     },
+    select(index) {
+      if (index !== null && !store.get().results[index]) return;
+      if (store.get().selected !== index) set({ selected: index });
+    },
+    setShowRays(on) {
+      set({ showRays: on });
+    },
     setResolution(resolution) {
       deps.updateResolution(resolution);
     },
@@ -185,6 +195,7 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
         results: new Array(s.queries.length).fill(null),
         resultsFor: { database, queries: s.queries },
         outcome: null,
+        selected: null,
       });
     },
     cancel() {

@@ -41,6 +41,10 @@ export interface MapModeState {
   resultsFor: { database: MapDatabase; queries: MapQueryItem[] } | null;
   outcome: { status: 'done' | 'cancelled' | 'failed'; summary: VislocSummary | null } | null;
   frustumScale: number;
+  /** The query whose motion averaging is explained (index into the results). */
+  selected: number | null;
+  /** Draw the selected query's rays, centre and rotation candidates in the map. */
+  showRays: boolean;
 }
 
 export function initialMapState(): MapModeState {
@@ -56,7 +60,18 @@ export function initialMapState(): MapModeState {
     resultsFor: null,
     outcome: null,
     frustumScale: 0.1,
+    selected: null,
+    showRays: true,
   };
+}
+
+/** The localized query `step` places after `from` (-1: before), in index order; `from` null starts at an end. */
+export function steppedQuery(results: MapModeState['results'], from: number | null, step: 1 | -1): number | null {
+  const done = results.flatMap((r, i) => (r ? [i] : []));
+  if (done.length === 0) return null;
+  if (from === null) return step > 0 ? done[0] : done[done.length - 1];
+  const next = step > 0 ? done.find((i) => i > from) : [...done].reverse().find((i) => i < from);
+  return next ?? from;
 }
 
 /** K for built-in retrieval, or a message saying what is wrong. */

@@ -1,13 +1,16 @@
 /**
  * The map mode's layout: sidebar (the shared model card is placed first by the app, then Database, Queries and
- * Localize), main column (the shared messages, the map card with the 3D view, the results table and exports).
- * Renders from the store only; the 3D view and the table are redrawn from results, never by re-running.
+ * Localize), main column (the shared messages, the map card with the 3D view, the Explain card of the selected
+ * query, the results table and exports). Renders from the store only; the 3D view, the explanation and the table
+ * are redrawn from results, never by re-running. A query is selected by clicking or tapping its frustum or its
+ * row; the arrow keys step through the rows.
  */
 import './map-mode.css';
 import { translationOf } from '../../src/geometry/mat4.ts';
 import { rotationAngleDeg } from '../../src/geometry/metrics.ts';
 import { vislocColmap, vislocPosesJson, vislocTum } from '../../src/pipeline/visloc-export.ts';
-import { MAP_COLORS, MapScene } from '../../src/viewer/index.ts';
+import { HIGHLIGHT_COLOR, MAP_COLORS, MapScene } from '../../src/viewer/index.ts';
+import { motionOverlayData, type ViewsExplanation } from '../motion-explain/view-explanation.ts';
 import type { AppState, Store } from '../shell/state.ts';
 import { h, setChildren, setText, show, uniqueId } from '../ui/dom.ts';
 import { downloadBlob } from '../ui/download-blob.ts';
@@ -19,8 +22,10 @@ import { legendItem } from '../ui/scene-stage.ts';
 import { zipStore } from '../video/export/zip-store.ts';
 import type { LocalizedQueryData } from '../../src/worker/protocol.ts';
 import type { MapModeController } from './controller.ts';
+import { mapExplainCard } from './explain/explain-card.ts';
+import { explainQuery } from './explain/query-explanation.ts';
 import { folderFromDrop, folderFromPicked } from './folder-files.ts';
-import type { MapModeState } from './state.ts';
+import { steppedQuery, type MapModeState } from './state.ts';
 
 function dropZone(label: string, testid: string, input: HTMLInputElement, onDrop: (e: DragEvent) => void): HTMLElement {
   const zone = h(
@@ -178,6 +183,7 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
     legendItem(MAP_COLORS.query, 'Localized query'),
     legendItem(MAP_COLORS.degenerate, 'Degenerate (position unreliable)'),
     legendItem(MAP_COLORS.link, 'Database images a query used'),
+    legendItem(HIGHLIGHT_COLOR, 'Selected query (its rays: Explain, below)'),
   );
 
   const mapCard = h(
@@ -192,14 +198,20 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
     h(
       'p',
       { class: 'hint' },
-      'World = the database’s own frame and units (OpenCV camera axes). Drag to orbit, scroll to zoom, right-drag to pan; arrow keys and +/− when the view has focus.',
+      'World = the database’s own frame and units (OpenCV camera axes). Drag to orbit, scroll to zoom, right-drag to pan; arrow keys and +/− when the view has focus. Click or tap a query’s camera to explain it.',
     ),
     stage,
     legend,
   );
 
+  const explain = mapExplainCard(actions);
+
   // Results
-  const table = h('table', { class: 'results', 'data-testid': 'map-results' });
+  const table = h('table', {
+    class: 'results',
+    'data-testid': 'map-results',
+    onkeydown: (e: Event) => stepWithKeys(e as KeyboardEvent),
+  });
   const summary = h('p', { class: 'hint', 'data-testid': 'map-summary' });
   const exportJson = h('button', { type: 'button', class: 'small', onclick: () => exportAs('json') }, 'Export JSON');
   const exportTum = h('button', { type: 'button', class: 'small', onclick: () => exportAs('tum') }, 'Export TUM');
@@ -243,7 +255,7 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
 
   let scene: MapScene | null = null;
   try {
-    scene = new MapScene(canvas, { frustumScale: store.get().frustumScale });
+    scene = new MapScene(canvas, { frustumScale: store.get().frustumScale, onSelect: (i) => actions.select(i) });
   } catch (e) {
     show(canvas, false);
     show(failure, true);
@@ -256,12 +268,29 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
   canvas.dataset.queries = '0';
 
   const fmt = (x: number) => (Math.abs(x) >= 100 ? x.toFixed(1) : x.toFixed(3));
+  let rowButtons: (HTMLButtonElement | null)[] = [];
+  function stepWithKeys(e: KeyboardEvent): void {
+    const step = e.key === 'ArrowDown' ? 1 : e.key === 'ArrowUp' ? -1 : 0;
+    if (!step) return;
+    e.preventDefault();
+    const s = store.get();
+    const next = steppedQuery(s.results, s.selected, step);
+    if (next === null) return;
+    actions.select(next);
+    rowButtons[next]?.focus();
+  }
+  function renderSelection(s: MapModeState): void {
+    rowButtons.forEach((b, i) => {
+      b?.setAttribute('aria-pressed', String(s.selected === i));
+      b?.closest('tr')?.classList.toggle('selected', s.selected === i);
+    });
+  }
   function renderTable(s: MapModeState): void {
     const head = h(
       'tr',
       {},
       ...[
-        'Query',
+        'Query (select to explain)',
         'Centre x, y, z (database world)',
         'Rotation vs world (°)',
         'Database images used',
@@ -270,6 +299,7 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
         'Time',
       ].map((t) => h('th', { scope: 'col' }, t)),
     );
+    rowButtons = s.results.map(() => null);
     const rows = s.results.map((r, i) => {
       const name = s.resultsFor?.queries[i]?.name ?? '';
       if (!r)
@@ -285,10 +315,22 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
             `${d.name}${d.score === null ? '' : ` (${d.score.toFixed(3)})`}${r.inliers && !r.inliers.includes(k) ? ' [outlier]' : ''}`,
         )
         .join(', ');
+      const button = h(
+        'button',
+        {
+          type: 'button',
+          class: 'row-select',
+          'aria-pressed': 'false',
+          'aria-label': `Explain query ${r.name}`,
+          onclick: () => actions.select(i),
+        },
+        r.name,
+      );
+      rowButtons[i] = button;
       return h(
         'tr',
-        { 'data-testid': 'map-result-row' },
-        h('td', {}, r.name),
+        { 'data-testid': 'map-result-row', 'data-index': String(i), onclick: () => actions.select(i) },
+        h('td', {}, button),
         h('td', { class: 'mono' }, translationOf(r.camToWorld).map(fmt).join(', ')),
         h('td', { class: 'mono' }, rotationAngleDeg(r.camToWorld).toFixed(2)),
         h('td', {}, used),
@@ -298,7 +340,21 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
       );
     });
     setChildren(table, h('thead', {}, head), h('tbody', {}, ...rows));
+    renderSelection(s);
   }
+
+  // The selected query's explanation, computed once per selection and results, shared by the card and the scene.
+  let explainedFor: unknown[] = [];
+  let explained: ViewsExplanation | null = null;
+  function explanationOf(s: MapModeState): ViewsExplanation | null {
+    if (explainedFor[0] !== s.results || explainedFor[1] !== s.selected) {
+      const r = s.selected === null ? null : (s.results[s.selected] ?? null);
+      explained = r && s.resultsFor ? explainQuery(r, s.resultsFor.database.images) : null;
+      explainedFor = [s.results, s.selected];
+    }
+    return explained;
+  }
+  let overlayFor: unknown[] = [];
 
   let drawnDb: MapModeState['database'] | undefined;
   let drawnResults: MapModeState['results'] | undefined;
@@ -345,6 +401,7 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
         scene.setDatabase(shownDb ? shownDb.images.map((im) => im.camToWorld) : []);
         drawnDb = shownDb;
         drawnResults = undefined;
+        overlayFor = [];
       }
       if (s.results !== drawnResults) {
         scene.clearQueries();
@@ -361,10 +418,19 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
           });
         }
         drawnResults = s.results;
+        overlayFor = []; // clearQueries removed the selection and the overlay
       }
       if (s.frustumScale !== drawnScale) {
         scene.setFrustumScale(s.frustumScale);
         drawnScale = s.frustumScale;
+      }
+      if (scene.selectedIndex !== s.selected) scene.selectQuery(s.selected);
+      const e = explanationOf(s);
+      const key = [e, s.showRays, s.frustumScale];
+      if (key.some((k, i) => k !== overlayFor[i])) {
+        scene.setMotionOverlay(e && s.showRays ? motionOverlayData(e, s.frustumScale) : null);
+        overlayFor = key;
+        canvas.dataset.rays = String(scene.motionOverlay?.drawnRays.length ?? 0);
       }
       canvas.dataset.database = String(scene.databaseCount);
       canvas.dataset.queries = String(scene.queryCount);
@@ -379,11 +445,12 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
     if (tableFor?.[0] !== s.results || tableFor[1] !== (s.run === null)) {
       renderTable(s);
       tableFor = [s.results, s.run === null];
-    }
+    } else renderSelection(s);
+    explain.render(s, explanationOf(s));
   }
   store.subscribe(render);
   app.subscribe(() => render(store.get()));
   render(store.get());
 
-  return modeLayout([dbCard, qCard, locCard], [mapCard, resultsCard]);
+  return modeLayout([dbCard, qCard, locCard], [mapCard, explain.element, resultsCard]);
 }

@@ -30,8 +30,8 @@ export interface ExplainCardOptions {
 
 export interface ExplainCard {
   element: HTMLElement;
-  /** Shows an explanation (null: the empty text); the same object again does nothing. */
-  render(e: ViewsExplanation | null): void;
+  /** Shows an explanation (null: the empty text) and what it is of; the same object again does nothing. */
+  render(e: ViewsExplanation | null, subject?: string): void;
   /** The "draw it in 3D" checkbox's state. */
   setShowInScene(on: boolean): void;
 }
@@ -146,6 +146,7 @@ export function explainCard(o: ExplainCardOptions): ExplainCard {
   const toggleId = uniqueId('show-motion');
   const toggle = h('input', { id: toggleId, type: 'checkbox', onchange: () => o.onToggle(toggle.checked) });
   const empty = h('p', { class: 'hint' }, o.emptyText);
+  const subjectLine = h('p', { class: 'subject', 'data-testid': 'explain-subject' });
   const verdict = h('p', { class: 'verdict', role: 'status', 'data-testid': 'explain-verdict' });
   const conditioning = h('p', { class: 'mono', 'data-testid': 'explain-conditioning' });
   const meter = h('meter', { min: '0', max: '0.5', optimum: '0.5', 'aria-label': 'Conditioning s_min/s_max' });
@@ -156,6 +157,7 @@ export function explainCard(o: ExplainCardOptions): ExplainCard {
   const body = h(
     'div',
     {},
+    subjectLine,
     verdict,
     h('div', { class: 'meter-row' }, meter, conditioning),
     centre,
@@ -165,12 +167,14 @@ export function explainCard(o: ExplainCardOptions): ExplainCard {
   );
 
   let shown: ViewsExplanation | null | undefined;
-  const render = (e: ViewsExplanation | null): void => {
+  const render = (e: ViewsExplanation | null, subject = ''): void => {
     if (e === shown) return;
     shown = e;
     show(empty, e === null);
     show(body, e !== null);
     if (!e) return;
+    show(subjectLine, subject !== '');
+    setText(subjectLine, subject);
     setText(verdict, e.explanation);
     verdict.classList.toggle('bad', e.degenerate);
     meter.low = e.degenerateBelow;

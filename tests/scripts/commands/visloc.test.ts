@@ -6,6 +6,7 @@ import { readColmapText } from '../../../src/geometry/formats/colmap.ts';
 import { readPosesJson, writePosesJson } from '../../../src/geometry/formats/poses-json.ts';
 import { readTum } from '../../../src/geometry/formats/tum.ts';
 import { maxAbsDiff, type Mat4Rows } from '../../../src/geometry/mat4.ts';
+import { averageMotion } from '../../../src/geometry/motion-averaging.ts';
 import { dataDir, smallModelDir } from '../../support/paths.ts';
 import { camToWorldOf, loadGt } from '../../support/real-gt.ts';
 import { runCli } from '../../support/run-cli.ts';
@@ -21,6 +22,7 @@ interface JsonQuery {
   conditioning: number;
   error?: { t_m: number; r_deg: number };
   retrievedGt?: { rotDeg: number; distM: number }[];
+  T_dbFromQuery: Mat4Rows[];
 }
 
 describe('reloc3r visloc', () => {
@@ -82,6 +84,11 @@ describe('reloc3r visloc', () => {
         expect(maxAbsDiff(q.camToWorld, camToWorldOf(view as never))).toBeLessThan(1e-9);
         expect(q.error?.t_m).toBeLessThan(1e-9);
         expect(q.retrievedGt).toHaveLength(q.database.length);
+        // The raw heads are in the output: averaging them over the listed images gives the pose again.
+        const dbPose = (name: string) => camToWorldOf(gt.views.find((v) => v.image === name) as never);
+        expect(q.T_dbFromQuery).toHaveLength(q.database.length);
+        const again = averageMotion(q.database.map(dbPose), q.T_dbFromQuery).camToWorld;
+        expect(maxAbsDiff(again, q.camToWorld)).toBeLessThan(1e-12);
       }
     }
   });

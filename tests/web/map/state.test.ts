@@ -1,5 +1,5 @@
 import { describe, expect, it } from 'vitest';
-import { parseTop } from '../../../web/map/state.ts';
+import { parseTop, steppedQuery } from '../../../web/map/state.ts';
 import { modeFromHash } from '../../../web/shell/mode-tabs.ts';
 
 describe('map mode inputs', () => {
@@ -15,5 +15,17 @@ describe('map mode inputs', () => {
     expect(modeFromHash('#video')).toBe('video');
     expect(modeFromHash('#maps')).toBe('pair');
     expect(modeFromHash('')).toBe('pair');
+  });
+
+  it('arrow-key stepping visits the localized queries only and stops at the ends', () => {
+    const r = { name: 'q' } as never;
+    const results = [null, r, null, r, r];
+    expect(steppedQuery(results, null, 1)).toBe(1);
+    expect(steppedQuery(results, null, -1)).toBe(4);
+    expect(steppedQuery(results, 1, 1)).toBe(3);
+    expect(steppedQuery(results, 3, -1)).toBe(1);
+    expect(steppedQuery(results, 4, 1)).toBe(4);
+    expect(steppedQuery(results, 1, -1)).toBe(1);
+    expect(steppedQuery([null, null], null, 1)).toBeNull();
   });
 });
