@@ -22,6 +22,7 @@ import { explainMotionAverage } from '../../src/geometry/motion-diagnostics.ts';
 import { dataDir, repoRoot, smallModelDir } from '../support/paths.ts';
 import { buildAndServe, foreignRequests, launch, type BuiltApp, type Session } from './support/app-harness.ts';
 import { goldenCheckpoint } from './support/fixtures.ts';
+import { highlightCentroid } from './support/pixels.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
 const APPLE = join(dataDir, 'video_cotracker_apple', 'apple.mp4');
@@ -107,25 +108,6 @@ async function pixelStats(png: Buffer, other: Buffer): Promise<{ differing: numb
     colours.add(((a[i] >> 3) << 10) | ((a[i + 1] >> 3) << 5) | (a[i + 2] >> 3));
   }
   return { differing, colours: colours.size };
-}
-
-/** Centroid (CSS px in the element) of the selection colour (#ffe14d) in a screenshot, or null. */
-async function highlightCentroid(png: Buffer): Promise<{ x: number; y: number; count: number } | null> {
-  const { data, info } = await sharp(png).removeAlpha().raw().toBuffer({ resolveWithObject: true });
-  let sx = 0;
-  let sy = 0;
-  let n = 0;
-  for (let y = 0; y < info.height; y++) {
-    for (let x = 0; x < info.width; x++) {
-      const i = (y * info.width + x) * 3;
-      if (Math.abs(data[i] - 0xff) < 40 && Math.abs(data[i + 1] - 0xe1) < 40 && Math.abs(data[i + 2] - 0x4d) < 60) {
-        sx += x;
-        sy += y;
-        n++;
-      }
-    }
-  }
-  return n ? { x: sx / n, y: sy / n, count: n } : null;
 }
 
 const isFinitePose = (m: number[][]): boolean =>
