@@ -21,10 +21,13 @@ import { camToWorldOf, loadGt } from '../support/real-gt.ts';
 import { runCli } from '../support/run-cli.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
 import { goldenCheckpoint } from './support/fixtures.ts';
-import { highlightCentroid } from './support/pixels.ts';
+import { colourCentroid, highlightCentroid } from './support/pixels.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
 const TUM = join(dataDir, 'tum_fr3_long_office');
+/** src/viewer MAP_COLORS.query and .degenerate as RGB. */
+const MAP_QUERY = [0x34, 0xc7, 0x59] as const;
+const MAP_DEGENERATE = [0xff, 0x3b, 0x30] as const;
 const K = 3;
 
 interface ExportDoc {
@@ -153,12 +156,6 @@ beforeAll(async () => {
     { timeout: 90_000 },
   );
   await p.getByRole('radio', { name: '224', exact: true }).check();
-  await p.getByLabel('Database folder', { exact: true }).setInputFiles(dbDir);
-  await expect.poll(() => p.getByTestId('map-scene').getAttribute('data-database')).toBe('8');
-  await p.getByLabel('Query photos', { exact: true }).setInputFiles(queryFiles);
-  await expect.poll(() => p.getByTestId('map-queries-info').textContent(), { timeout: 30_000 }).toMatch(/^3 photos/);
-  await p.getByLabel('K (database images per query)').fill(String(K));
-  await p.getByLabel(/Robust averaging/).check();
 }, 300_000);
 
 afterAll(async () => {
@@ -169,6 +166,12 @@ afterAll(async () => {
 describe('map mode Explain (8 TUM frames, 3 queries, top 3, robust, small golden checkpoint, 224, WASM)', () => {
   it('before a selection the card says how to select; the run localizes all 3 queries', async () => {
     const p = page();
+    await p.getByLabel('Database folder', { exact: true }).setInputFiles(dbDir);
+    await expect.poll(() => p.getByTestId('map-scene').getAttribute('data-database')).toBe('8');
+    await p.getByLabel('Query photos', { exact: true }).setInputFiles(queryFiles);
+    await expect.poll(() => p.getByTestId('map-queries-info').textContent(), { timeout: 30_000 }).toMatch(/^3 photos/);
+    await p.getByLabel('K (database images per query)').fill(String(K));
+    await p.getByLabel(/Robust averaging/).check();
     expect(await card().textContent()).toMatch(/Select a localized query/);
     await p.getByRole('button', { name: 'Localize queries' }).click();
     await expect.poll(status, { timeout: 180_000 }).toMatch(/^Done: 3 queries/);
@@ -231,14 +234,21 @@ describe('map mode Explain (8 TUM frames, 3 queries, top 3, robust, small golden
     const p = page();
     const canvas = p.getByTestId('map-scene');
     const before = await status();
-    // Query 1 is selected (highlighted): find it on screen, select another query, then click it.
     await p.getByLabel('Show rays in the map', { exact: true }).uncheck();
     await expect.poll(() => canvas.getAttribute('data-rays')).toBe('0');
+    // Query 1 is selected: its frustum is drawn in the selection colour (and 1.3x larger). Select query 2, then
+    // find query 1's frustum at its normal size, in the query colours near where the highlight was, and click it.
     await p.waitForTimeout(200);
-    const spot = await highlightCentroid(await canvas.screenshot());
-    expect(spot).not.toBeNull();
+    const highlighted = await highlightCentroid(await canvas.screenshot());
+    expect(highlighted).not.toBeNull();
     await p.getByTestId('map-result-row').nth(2).click();
     await expect.poll(() => card().getByTestId('explain-subject').textContent()).toContain(cli.queries[2].name);
+    await p.waitForTimeout(200);
+    const spot = await colourCentroid(await canvas.screenshot(), [MAP_QUERY, MAP_DEGENERATE], [30, 30, 30], {
+      box: highlighted!.box,
+      margin: 2,
+    });
+    expect(spot).not.toBeNull();
     await canvas.click({ position: { x: spot!.x, y: spot!.y } });
     await p.getByLabel('Show rays in the map', { exact: true }).check();
     await expectShownEquals(cli.queries[1].name);

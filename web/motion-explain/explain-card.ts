@@ -63,7 +63,7 @@ function rotationTable(e: ViewsExplanation, world: string): HTMLElement {
     {},
     h('th', { scope: 'col' }, 'Rotation predicted from'),
     h('th', { scope: 'col' }, 'camToWorld rotation (angle about unit axis, world)'),
-    ...e.views.map((v) => h('th', { scope: 'col' }, `to ${v.label}`)),
+    ...e.views.map((v) => h('th', { scope: 'col' }, `to ${v.tag ?? v.label}`)),
     h('th', { scope: 'col' }, 'to the median'),
     e.robust ? h('th', { scope: 'col' }, 'robust selection') : null,
   );
@@ -71,7 +71,7 @@ function rotationTable(e: ViewsExplanation, world: string): HTMLElement {
     h(
       'tr',
       { 'data-testid': 'explain-rotation' },
-      h('th', { scope: 'row' }, swatch(v.color), v.label),
+      h('th', { scope: 'row' }, swatch(v.color), v.tag ? `${v.tag} ${v.label}` : v.label),
       h('td', { class: 'mono' }, axisAngle(e.rotationCandidates[i])),
       ...e.candidateAnglesDeg[i].map((a, j) => h('td', { class: 'num' }, i === j ? '—' : deg(a))),
       h(

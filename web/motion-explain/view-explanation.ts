@@ -13,6 +13,8 @@ export interface ExplainedView {
   label: string;
   /** Colour of its ray, rotation candidate and swatch. */
   color: number;
+  /** A short name for the columns of the angle table when labels are long (e.g. the retrieval rank "#2"). */
+  tag?: string;
 }
 
 export interface ViewsExplanation extends MotionExplanation {

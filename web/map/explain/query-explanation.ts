@@ -1,8 +1,8 @@
 /**
  * The motion-averaging explanation of one localized query of the map mode, from its plain result: its raw heads
  * (T_dbFromQuery, one per database image it used, in retrieval order) against those images' given poses, with
- * the robust inliers when robust averaging ran; the database views are named by their image names and coloured
- * by retrieval rank. The same inputs the worker averaged, so the centre shown is the query's own.
+ * the robust inliers when robust averaging ran; the database views are named by their image names, tagged and
+ * coloured by retrieval rank (#1 = most similar). The same inputs the worker averaged, so the centre shown is the query's own.
  */
 import type { Mat4Rows } from '../../../src/geometry/mat4.ts';
 import type { LocalizedQueryData } from '../../../src/worker/protocol.ts';
@@ -18,7 +18,7 @@ export function explainQuery(
     return null;
   }
   return explainViews(
-    used.map((d, k) => ({ label: d.name, color: paletteColor(k) })),
+    used.map((d, k) => ({ label: d.name, color: paletteColor(k), tag: `#${k + 1}` })),
     used.map((d) => d.camToWorld),
     result.T_dbFromQuery,
     result.inliers,

@@ -53,6 +53,7 @@ describe('explainQuery', () => {
     const e = explainQuery(r, database)!;
     expect(e.views.map((v) => v.label)).toEqual(['d3.png', 'd0.png', 'd4.png', 'd1.png']);
     expect(e.views.map((v) => v.color)).toEqual([0, 1, 2, 3].map(paletteColor));
+    expect(e.views.map((v) => v.tag)).toEqual(['#1', '#2', '#3', '#4']);
     expect(e.camToWorld).toEqual(r.camToWorld);
     const ref = explainMotionAverage(
       retrieved.map((d) => database[d].camToWorld),
