@@ -1,30 +1,20 @@
 /** vislocPosesJson: the poses file plus each query's averaging inputs, from which the pose is recomputed. */
 import { describe, expect, it } from 'vitest';
 import { readPosesJson } from '../../src/geometry/formats/poses-json.ts';
-import { invertRigid, multiply4, rigidFromRt, type Mat4Rows } from '../../src/geometry/mat4.ts';
+import { rigidFromRt, type Mat4Rows } from '../../src/geometry/mat4.ts';
 import { averageMotion } from '../../src/geometry/motion-averaging.ts';
 import { robustAverageMotion } from '../../src/geometry/robust-motion-averaging.ts';
 import { vislocPosesJson } from '../../src/pipeline/visloc-export.ts';
+import { exactHead, rotY } from '../support/synthetic-poses.ts';
 
-const rotY = (deg: number) => {
-  const a = (deg * Math.PI) / 180;
-  return [
-    [Math.cos(a), 0, Math.sin(a)],
-    [0, 1, 0],
-    [-Math.sin(a), 0, Math.cos(a)],
-  ];
-};
 const database = [
   { name: 'a.jpg', camToWorld: rigidFromRt(rotY(0), [0, 0, 0]) },
   { name: 'b.jpg', camToWorld: rigidFromRt(rotY(-20), [1, 0, 0]) },
   { name: 'c.jpg', camToWorld: rigidFromRt(rotY(10), [-1, 0.3, 0.4]) },
 ];
 const truth = rigidFromRt(rotY(7), [0.2, 0.1, 1.5]);
-const heads: Mat4Rows[] = [2, 0, 1].map((d, k) =>
-  multiply4(invertRigid(database[d].camToWorld), truth).map((row, r) =>
-    row.map((v, c) => (c === 3 && r < 3 ? v * (k + 0.5) + (k === 2 ? 0.05 : 0) : v)),
-  ),
-);
+const heads: Mat4Rows[] = [2, 0, 1].map((d, k) => exactHead(database[d].camToWorld, truth, k + 0.5));
+heads[2][0][3] += 0.05; // one direction a little off: the rays do not meet exactly
 
 describe('vislocPosesJson', () => {
   it('writes each query’s database images, raw heads and inliers; averaging them gives the pose again', () => {

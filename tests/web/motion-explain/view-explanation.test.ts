@@ -1,30 +1,11 @@
 /** explainViews and motionOverlayData: src/geometry's numbers under the views' names, robust inliers included. */
 import { describe, expect, it } from 'vitest';
-import { invertRigid, multiply4, rigidFromRt, translationOf, type Mat4Rows } from '../../../src/geometry/mat4.ts';
+import { multiply4, rigidFromRt, translationOf, type Mat4Rows } from '../../../src/geometry/mat4.ts';
 import { averageMotion } from '../../../src/geometry/motion-averaging.ts';
 import { distanceToLine } from '../../../src/geometry/motion-diagnostics.ts';
 import { robustAverageMotion } from '../../../src/geometry/robust-motion-averaging.ts';
+import { exactHead, rotX, rotY } from '../../support/synthetic-poses.ts';
 import { explainViews, motionOverlayData, paletteColor } from '../../../web/motion-explain/view-explanation.ts';
-
-const rotY = (deg: number) => {
-  const a = (deg * Math.PI) / 180;
-  return [
-    [Math.cos(a), 0, Math.sin(a)],
-    [0, 1, 0],
-    [-Math.sin(a), 0, Math.cos(a)],
-  ];
-};
-const rotX = (deg: number) => {
-  const a = (deg * Math.PI) / 180;
-  return [
-    [1, 0, 0],
-    [0, Math.cos(a), -Math.sin(a)],
-    [0, Math.sin(a), Math.cos(a)],
-  ];
-};
-/** An exact head for a known scene, its translation rescaled (the network's is up to scale). */
-const head = (db: Mat4Rows, query: Mat4Rows, scale: number): Mat4Rows =>
-  multiply4(invertRigid(db), query).map((row, r) => row.map((v, c) => (c === 3 && r < 3 ? v * scale : v)));
 
 describe('explainViews', () => {
   const query = rigidFromRt(rotY(12), [0.4, 0.1, 2]);
@@ -34,7 +15,7 @@ describe('explainViews', () => {
     rigidFromRt(rotY(15), [-1, 0.2, 0.5]),
     rigidFromRt(rotX(10), [0.5, -1, 0]),
   ];
-  const heads = db.map((d, i) => head(d, query, 0.5 + i));
+  const heads = db.map((d, i) => exactHead(d, query, 0.5 + i));
   heads[1][0][3] += 0.1; // a slightly wrong direction: distances are not all zero
   heads[2] = multiply4(heads[2], rigidFromRt(rotX(40), [0.8, 0.3, 0])); // a bad head
   const views = ['a.jpg', 'b.jpg', 'c.jpg', 'd.jpg'].map((label, i) => ({ label, color: paletteColor(i) }));

@@ -1,32 +1,21 @@
 /** explainQuery on a map result: database images by name, in retrieval order, robust inliers; equal to src/geometry. */
 import { describe, expect, it } from 'vitest';
-import { invertRigid, multiply4, rigidFromRt, type Mat4Rows } from '../../../../src/geometry/mat4.ts';
+import { multiply4, rigidFromRt, type Mat4Rows } from '../../../../src/geometry/mat4.ts';
 import { averageMotion } from '../../../../src/geometry/motion-averaging.ts';
 import { explainMotionAverage } from '../../../../src/geometry/motion-diagnostics.ts';
 import { robustAverageMotion } from '../../../../src/geometry/robust-motion-averaging.ts';
 import type { LocalizedQueryData } from '../../../../src/worker/protocol.ts';
 import { explainQuery } from '../../../../web/map/explain/query-explanation.ts';
 import { paletteColor } from '../../../../web/motion-explain/view-explanation.ts';
+import { exactHead, rotY } from '../../../support/synthetic-poses.ts';
 
-const rotY = (deg: number) => {
-  const a = (deg * Math.PI) / 180;
-  return [
-    [Math.cos(a), 0, Math.sin(a)],
-    [0, 1, 0],
-    [-Math.sin(a), 0, Math.cos(a)],
-  ];
-};
 const database = ['d0.png', 'd1.png', 'd2.png', 'd3.png', 'd4.png'].map((name, i) => ({
   name,
   camToWorld: rigidFromRt(rotY(-10 * i), [i * 0.5, 0.1 * (i % 2), 0.2 * i]),
 }));
 const truth = rigidFromRt(rotY(-12), [0.9, 0.05, 1.6]);
 const retrieved = [3, 0, 4, 1];
-const heads: Mat4Rows[] = retrieved.map((d, k) =>
-  multiply4(invertRigid(database[d].camToWorld), truth).map((row, r) =>
-    row.map((v, c) => (c === 3 && r < 3 ? v * (0.4 + k) : v)),
-  ),
-);
+const heads: Mat4Rows[] = retrieved.map((d, k) => exactHead(database[d].camToWorld, truth, 0.4 + k));
 heads[2] = multiply4(heads[2], rigidFromRt(rotY(35), [0.5, 0.4, 0])); // d4's head is off
 
 function result(inliers: number[] | null): LocalizedQueryData {
