@@ -92,7 +92,7 @@ async function expectShownEquals(queryName: string): Promise<void> {
     expect(maxAbsDiff([r.origin], [e.rays[i].origin])).toBeLessThan(1e-12);
     expect(maxAbsDiff([r.direction], [e.rays[i].direction])).toBeLessThan(1e-12);
     expect(Math.abs(r.distance - e.rays[i].distanceToCentre)).toBeLessThan(1e-9);
-    expect(r.inlier).toBe(e.rays[i].inlier ? 'inlier' : 'outlier (left out)');
+    expect(r.inlier).toBe(e.rays[i].inlier ? 'inlier' : 'left out');
   });
   expect(await card().getByTestId('explain-verdict').textContent()).toBe(e.explanation);
   expect(await card().getByTestId('explain-conditioning').textContent()).toContain(

@@ -46,15 +46,11 @@ function swatch(color: number): HTMLElement {
 function used(e: ViewsExplanation, view: number): HTMLElement | null {
   if (!e.robust) return null;
   const inlier = e.inliers.includes(view);
-  return h(
-    'td',
-    { class: inlier ? '' : 'bad', 'data-testid': 'explain-inlier' },
-    inlier ? 'inlier' : 'outlier (left out)',
-  );
+  return h('td', { class: inlier ? '' : 'bad', 'data-testid': 'explain-inlier' }, inlier ? 'inlier' : 'left out');
 }
 
-function axisAngle(R: number[][]): string {
-  return `${deg(rotationAngleDeg(R))} about ${formatVector(rotationAxis(R))}`;
+function axisAngle(R: number[][]): HTMLElement[] {
+  return [h('span', {}, deg(rotationAngleDeg(R))), h('span', {}, ` about ${formatVector(rotationAxis(R))}`)];
 }
 
 function rotationTable(e: ViewsExplanation, world: string): HTMLElement {
@@ -65,14 +61,14 @@ function rotationTable(e: ViewsExplanation, world: string): HTMLElement {
     h('th', { scope: 'col' }, 'camToWorld rotation (angle about unit axis, world)'),
     ...e.views.map((v) => h('th', { scope: 'col' }, `to ${v.tag ?? v.label}`)),
     h('th', { scope: 'col' }, 'to the median'),
-    e.robust ? h('th', { scope: 'col' }, 'robust selection') : null,
+    e.robust ? h('th', { scope: 'col' }, 'robust') : null,
   );
   const rows = e.views.map((v, i) =>
     h(
       'tr',
       { 'data-testid': 'explain-rotation' },
       h('th', { scope: 'row' }, swatch(v.color), v.tag ? `${v.tag} ${v.label}` : v.label),
-      h('td', { class: 'mono' }, axisAngle(e.rotationCandidates[i])),
+      h('td', { class: 'mono axis-angle' }, ...axisAngle(e.rotationCandidates[i])),
       ...e.candidateAnglesDeg[i].map((a, j) => h('td', { class: 'num' }, i === j ? '—' : deg(a))),
       h(
         'td',
@@ -86,7 +82,7 @@ function rotationTable(e: ViewsExplanation, world: string): HTMLElement {
     'tr',
     { class: 'median' },
     h('th', { scope: 'row' }, e.robust ? 'median of the inliers (the result)' : 'median (the result)'),
-    h('td', { class: 'mono', 'data-testid': 'explain-median' }, axisAngle(e.camToWorld)),
+    h('td', { class: 'mono axis-angle', 'data-testid': 'explain-median' }, ...axisAngle(e.camToWorld)),
     h('td', { colspan: String(e.views.length + 1 + (e.robust ? 1 : 0)) }),
   );
   return h(
@@ -134,7 +130,7 @@ function rayTable(e: ViewsExplanation, world: { frame: string; units: string }):
         h('th', { scope: 'col' }, 'origin = database camera centre'),
         h('th', { scope: 'col' }, 'direction towards the query (unit)'),
         h('th', { scope: 'col' }, 'distance to the centre'),
-        e.robust ? h('th', { scope: 'col' }, 'robust selection') : null,
+        e.robust ? h('th', { scope: 'col' }, 'robust') : null,
       ),
     ),
     h('tbody', {}, ...rows),
