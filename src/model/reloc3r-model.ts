@@ -284,6 +284,15 @@ export class Reloc3rModel {
     });
   }
 
+  /** An encoded image from tokens kept elsewhere ([rows*cols, dec_dim] float32, e.g. a token cache's record). */
+  encodedFromTokens(tokens: Float32Array, rows: number, cols: number): EncodedImage {
+    const d = this.config.decEmbedDim;
+    if (tokens.length !== rows * cols * d) {
+      throw new Error(`kept tokens hold ${tokens.length} values, expected ${rows}*${cols}*${d} for this model`);
+    }
+    return { rows, cols, numTokens: rows * cols, tokens: this.runtime.float32(tokens, [1, rows * cols, d]) };
+  }
+
   private checkTokens(...views: EncodedImage[]): void {
     const d = this.config.decEmbedDim;
     for (const v of views) {

@@ -37,12 +37,12 @@ export type OrtWeightsData =
 export const MAX_ARRAY_BUFFER_BYTES = 0x7fe00000;
 
 /** A flat store of blobs addressed by '/'-separated paths. */
-interface BlobSink {
+export interface BlobSink {
   write(b: Uint8Array): Promise<void>;
   close(): Promise<void>;
   abort(): Promise<void>;
 }
-interface BlobStore {
+export interface BlobStore {
   create(path: string): Promise<BlobSink>;
   get(path: string): Promise<Blob | null>;
   /** Every path under `prefix` ('' for all). */
@@ -51,13 +51,13 @@ interface BlobStore {
   remove(prefix: string): Promise<void>;
 }
 
-const putBytes = async (store: BlobStore, path: string, bytes: Uint8Array): Promise<void> => {
+export const putBytes = async (store: BlobStore, path: string, bytes: Uint8Array): Promise<void> => {
   const sink = await store.create(path);
   await sink.write(bytes);
   await sink.close();
 };
 
-class OpfsStore implements BlobStore {
+export class OpfsStore implements BlobStore {
   constructor(private readonly root: FileSystemDirectoryHandle) {}
 
   private async dir(parts: string[], create: boolean): Promise<FileSystemDirectoryHandle | null> {
@@ -415,7 +415,8 @@ export class BrowserWeightsCache implements WeightsCache {
   }
 }
 
-async function openOpfs(name: string): Promise<OpfsStore | null> {
+/** The OPFS folder `name` as a BlobStore, or null where OPFS cannot be written. */
+export async function openOpfs(name: string): Promise<OpfsStore | null> {
   try {
     if (typeof navigator === 'undefined' || !navigator.storage?.getDirectory) return null;
     const root = await (await navigator.storage.getDirectory()).getDirectoryHandle(name, { create: true });

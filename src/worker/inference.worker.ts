@@ -22,7 +22,9 @@ import { chooseBackend, probeWebGpu, wasmThreadCount, type GpuLike } from './bac
 import { decodeForRun, inspectImage, networkInputBitmap, preprocessForRun } from './images.ts';
 import { JobCancelled, JobQueue, type JobContext, type JobOutcome } from './job-queue.ts';
 import { FrameRequests, LocalizeFrameError, runLocalizeJob } from './localize-job.ts';
-import { runVislocJob, VislocCache } from './visloc-job.ts';
+import { hashFile, runVislocJob, VislocCache } from './visloc-job.ts';
+import { parseTokenEntryMeta, streamContentHash } from '../pipeline/token-cache.ts';
+import { openBrowserTokenStore } from '../weights/token-store-browser.ts';
 import { VislocInputError } from '../pipeline/visloc.ts';
 import { fp16ProgressInfo, ModelSourceError, resolveForLoad, type ResolvedCheckpoint } from './model-source.ts';
 import { poseDifferenceDeg } from '../geometry/pose-summary.ts';
@@ -43,6 +45,7 @@ import type {
   Resolution,
   RunBackend,
   RunRequest,
+  TokenCacheEntryInfo,
   VislocRequest,
   VislocSummary,
   WorkerEvent,
@@ -91,6 +94,10 @@ interface LoadedModel {
   request: LoadModelRequest;
   /** Frees the weights URL: kept while the model lives, since the cross-attention probe session is built later. */
   revoke: () => void;
+  /** The blob: URL of the weights ORT loaded (for the token cache's identity of a local or URL checkpoint). */
+  weightsUrl: string;
+  /** The weights' identity for the token cache, computed on first use. */
+  identity: Promise<string> | null;
 }
 let current: LoadedModel | null = null;
 /** The encoder outputs of the last pair run, for `cross-attention`; dropped when a new pair runs or the model changes. */
@@ -237,7 +244,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       ...(resolved.fp16Copy ? { fp16Copy: resolved.fp16Copy.model } : {}),
       ...(resolved.copy?.kind === 'q8' ? { q8Copy: resolved.copy.model } : {}),
     };
-    current = { model, info, request: req, revoke: resolved.revoke };
+    current = { model, info, request: req, revoke: resolved.revoke, weightsUrl: resolved.weightsUrl, identity: null };
     return info;
   } catch (e) {
     if (e instanceof CheckpointError && resolved.configFrom === 'defaults') {
@@ -445,6 +452,75 @@ async function runVisloc(req: VislocRequest, ctx: JobContext): Promise<VislocSum
     post: (event) => post(event),
     prepare: async (file, name, resolution) => preprocessForRun(await decodeForRun(file), name, resolution),
     cache: vislocCache,
+    tokens: {
+      ...(await tokenStore()),
+      modelIdentity: () => (loaded.identity ??= modelIdentity(loaded, req.requestId)),
+      hashImage: hashFile,
+    },
+  });
+}
+
+let tokenStorePromise: ReturnType<typeof openBrowserTokenStore> | null = null;
+function tokenStore(): ReturnType<typeof openBrowserTokenStore> {
+  tokenStorePromise ??= openBrowserTokenStore();
+  return tokenStorePromise;
+}
+
+/**
+ * What the token cache keys the weights by: a catalog model by its cached file (size, ETag, download time) and the
+ * copy in use; a local or URL checkpoint by the SHA-256 of the bytes ORT loaded (read once per load). Both with the
+ * architecture.
+ */
+async function modelIdentity(loaded: LoadedModel, requestId: number): Promise<string> {
+  const architecture = JSON.stringify(loaded.model.config);
+  const source = loaded.request.source;
+  if (source.kind === 'catalog') {
+    const manifest = await (await cache()).readManifest(source.model);
+    const file = manifest?.files.find((f) => f.name === manifest.weightsFile);
+    if (manifest && file) {
+      const copy = loaded.info.fp16Copy ?? loaded.info.q8Copy ?? 'as downloaded';
+      return JSON.stringify([source.model, file.name, file.size, file.etag, manifest.savedAt, copy, architecture]);
+    }
+  }
+  const response = await fetch(loaded.weightsUrl);
+  if (!response.body) throw new Error('the loaded weights cannot be read back for the token cache');
+  const total = loaded.info.weightsBytes;
+  let last = 0;
+  const digest = await streamContentHash(response.body, (bytes) => {
+    if (bytes - last < 64 * 1024 * 1024) return;
+    last = bytes;
+    progress(
+      requestId,
+      'visloc',
+      `Identifying ${loaded.info.label} for the token cache (SHA-256, once per model load): ${fmtMB(bytes)} of ${fmtMB(total)}…`,
+    );
+  });
+  return JSON.stringify(['sha256', digest, total, architecture]);
+}
+
+async function tokenCacheReport(requestId: number): Promise<void> {
+  const opened = await tokenStore();
+  const entries: TokenCacheEntryInfo[] = [];
+  for (const e of opened.store ? await opened.store.list() : []) {
+    const meta = parseTokenEntryMeta(e.meta);
+    entries.push({
+      id: e.id,
+      database: meta?.database ?? '(unknown database)',
+      model: meta?.modelLabel ?? '(unknown model)',
+      resolution: meta?.identity.resolution ?? 0,
+      dtype: meta?.identity.dtype ?? '',
+      backend: meta?.identity.backend ?? '',
+      images: e.records,
+      bytes: e.bytes,
+      updatedAt: meta?.updatedAt ?? null,
+    });
+  }
+  post({
+    type: 'token-caches',
+    requestId,
+    location: opened.store ? opened.store.location : 'memory',
+    reason: opened.unavailableReason,
+    entries,
   });
 }
 
@@ -596,6 +672,20 @@ async function handle(req: WorkerRequest): Promise<void> {
     case 'cache-info':
       try {
         await cacheReport(req.requestId);
+      } catch (e) {
+        postError(req.requestId, e, 'cache');
+      }
+      return;
+    case 'token-cache-info':
+    case 'token-cache-clear':
+      try {
+        if (req.type === 'token-cache-clear') {
+          const { store } = await tokenStore();
+          await store?.remove(req.id);
+          // The worker's memory copy of a cleared database goes too, so the next run really encodes again.
+          vislocCache.clear();
+        }
+        await tokenCacheReport(req.requestId);
       } catch (e) {
         postError(req.requestId, e, 'cache');
       }

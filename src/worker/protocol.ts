@@ -11,6 +11,7 @@
  *   cancel         a queued job is dropped, a running one stops at its next checkpoint; either way `cancelled`
  *   cache-info     what the weights cache holds -> `cache`
  *   cache-remove   delete one model from the cache -> `cache`
+ *   token-cache-info / token-cache-clear   the persistent database token caches (list; clear one or all) -> `token-caches`
  *   localize       a frame sequence against two keyframes (src/pipeline/localize.ts) -> `localized-frame` per frame as
  *                  it is ready, then `localize-done`. The worker pulls the frames one at a time: it posts
  *                  `frame-request` and the page answers `frame-data` (an image File, or decoded video pixels as an
@@ -150,6 +151,8 @@ export interface VislocRequest {
    * of the last database per key, model and resolution, so a second run (or one after a cancel) re-encodes nothing.
    */
   databaseKey: string;
+  /** The database's name (its folder): with the model identity, resolution, dtype and backend it names the entry of the persistent token cache. */
+  databaseName: string;
   queries: { name: string; file: File }[];
   /** Built-in retrieval (top K by the token-mean descriptor) or every database image. */
   retrieval: { kind: 'tokens'; top: number } | { kind: 'all' };
@@ -162,14 +165,42 @@ export type LocalizedQueryData = LocalizedQuery;
 export interface VislocSummary {
   queries: number;
   databaseImages: number;
-  /** Database images encoded by this run (0 when every token came from the worker's cache). */
+  /** Database images encoded by this run (0 when every token came from the worker's memory or the token cache). */
   databaseEncoded: number;
   databaseEncodeMs: number;
+  /** The persistent token cache of this run (null when the worker has none). */
+  tokenCache: VislocTokenCacheSummary | null;
   resolution: Resolution;
   backend: RunBackend;
   dtype: DtypePreference;
   model: string;
   elapsedMs: number;
+}
+
+export interface VislocTokenCacheSummary {
+  /** 'opfs', or 'memory' when nothing is persisted (OPFS unavailable, or a write failed). */
+  location: string;
+  /** Database images whose tokens were read from the token cache. */
+  fromCache: number;
+  /** Records written by this run. */
+  stored: number;
+  /** Bytes of this database's entry in the token cache after the run. */
+  bytes: number;
+  /** Why tokens are (now) kept in memory only; null when all is well. */
+  warning: string | null;
+}
+
+/** One entry of the persistent token cache: one database under one model, resolution, dtype and backend. */
+export interface TokenCacheEntryInfo {
+  id: string;
+  database: string;
+  model: string;
+  resolution: number;
+  dtype: string;
+  backend: string;
+  images: number;
+  bytes: number;
+  updatedAt: string | null;
 }
 
 /**
@@ -209,7 +240,10 @@ export type WorkerRequest =
   | FrameErrorMessage
   | { type: 'cancel'; requestId: number }
   | { type: 'cache-info'; requestId: number }
-  | { type: 'cache-remove'; requestId: number; model: string };
+  | { type: 'cache-remove'; requestId: number; model: string }
+  | { type: 'token-cache-info'; requestId: number }
+  /** Deletes one token cache entry, or all of them without `id`; answered by `token-caches`. */
+  | { type: 'token-cache-clear'; requestId: number; id?: string };
 
 export type ProgressStage =
   | 'download'
@@ -438,6 +472,14 @@ export type WorkerEvent =
       entries: CacheEntryInfo[];
       usage: number | null;
       quota: number | null;
+    }
+  | {
+      type: 'token-caches';
+      requestId: number;
+      /** 'opfs', or 'memory' when the token cache cannot persist here (`reason` says why). */
+      location: string;
+      reason: string | null;
+      entries: TokenCacheEntryInfo[];
     }
   | WorkerErrorEvent;
 

@@ -2,9 +2,10 @@
  * The worker's visloc job (web/worker/visloc-job.ts) in Node with the small golden model on onnxruntime-node:
  * results stream one per query and equal the pipeline run directly on the same images; the encoded database is
  * kept for the next request with the same key and model (nothing re-encoded, same poses), including what a
- * cancelled run had encoded; another key starts afresh.
+ * cancelled run had encoded; another key starts afresh. With a persistent token store, a fresh worker cache (a
+ * reload) re-encodes nothing and gives bit-identical poses; a changed image re-encodes that one image only.
  */
-import { readdirSync } from 'node:fs';
+import { readdirSync, readFileSync } from 'node:fs';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { maxAbsDiff } from '../../src/geometry/mat4.ts';
@@ -22,6 +23,8 @@ import {
 import { JobQueue } from '../../src/worker/job-queue.ts';
 import type { VislocRequest, WorkerEvent } from '../../src/worker/protocol.ts';
 import { runVislocJob, VislocCache, type VislocJobDeps } from '../../src/worker/visloc-job.ts';
+import { contentHash } from '../../src/pipeline/token-cache.ts';
+import { MemoryTokenStore } from '../support/memory-token-store.ts';
 import { dataDir } from '../support/paths.ts';
 import { camToWorldOf, loadGt } from '../support/real-gt.ts';
 import { buildModel, smallModelFiles } from '../support/small-model.ts';
@@ -44,6 +47,7 @@ function request(id: number, key = 'db-1'): VislocRequest {
     requestId: id,
     database: dbNames.map((n) => ({ name: n, file: fileFor(n), camToWorld: pose(n) })),
     databaseKey: key,
+    databaseName: 'office',
     queries: queryNames.map((n) => ({ name: n, file: fileFor(n) })),
     retrieval: { kind: 'tokens', top: 2 },
     robust: false,
@@ -134,5 +138,74 @@ describe('runVislocJob', () => {
     const next = await queue.add(6, (ctx) => runVislocJob(request(6), ctx, deps(cache, [], count))).outcome;
     expect(next.status === 'done' && next.value.databaseEncoded).toBe(3);
     cache.clear();
+  });
+});
+
+describe('runVislocJob with a persistent token store', () => {
+  const withStore = (d: VislocJobDeps, store: MemoryTokenStore): VislocJobDeps => ({
+    ...d,
+    tokens: {
+      store,
+      unavailableReason: null,
+      modelIdentity: () => Promise.resolve('small-golden'),
+      hashImage: (file) => contentHash(readFileSync(file.name)),
+    },
+  });
+  const posesOf = (events: WorkerEvent[]) => events.flatMap((e) => (e.type === 'visloc-query' ? [e.result] : []));
+
+  it('a fresh worker cache reads every database image back: 0 encodes, bit-identical poses; a changed image re-encodes one', async () => {
+    const store = new MemoryTokenStore();
+    const queue = new JobQueue();
+    const count = { prepared: 0 };
+    const firstEvents: WorkerEvent[] = [];
+    const first = await queue.add(1, (ctx) =>
+      runVislocJob(request(1), ctx, withStore(deps(new VislocCache(), firstEvents, count), store)),
+    ).outcome;
+    expect(first.status === 'done' && first.value.databaseEncoded).toBe(5);
+    expect(first.status === 'done' && first.value.tokenCache).toMatchObject({ fromCache: 0, stored: 5, warning: null });
+    // 5 records of [196 tokens x dec_dim] float32 plus their headers and the meta file.
+    const bytes = first.status === 'done' ? (first.value.tokenCache?.bytes ?? 0) : 0;
+    expect(bytes).toBeGreaterThan(5 * 196 * model.config.decEmbedDim * 4);
+
+    const reload = new VislocCache();
+    const againEvents: WorkerEvent[] = [];
+    const before = count.prepared;
+    const again = await queue.add(2, (ctx) =>
+      runVislocJob(request(2), ctx, withStore(deps(reload, againEvents, count), store)),
+    ).outcome;
+    expect(again.status === 'done' && again.value.databaseEncoded).toBe(0);
+    expect(again.status === 'done' && again.value.tokenCache).toMatchObject({ fromCache: 5, stored: 0, bytes });
+    expect(count.prepared - before).toBe(2); // the two queries only
+    const a = posesOf(firstEvents);
+    posesOf(againEvents).forEach((r, i) => {
+      expect(r.retrieved).toEqual(a[i].retrieved);
+      expect(r.camToWorld).toEqual(a[i].camToWorld);
+      expect(r.T_dbFromQuery).toEqual(a[i].T_dbFromQuery);
+    });
+    reload.clear();
+
+    // Database image 2 now holds another frame's bytes (same name): only it is encoded again.
+    const changed = request(3, 'db-1-changed');
+    changed.database[2] = { ...changed.database[2], file: fileFor(names[7]) };
+    const third = await queue.add(3, (ctx) =>
+      runVislocJob(changed, ctx, withStore(deps(new VislocCache(), [], count), store)),
+    ).outcome;
+    expect(third.status === 'done' && third.value.databaseEncoded).toBe(1);
+    expect(third.status === 'done' && third.value.tokenCache).toMatchObject({ fromCache: 4, stored: 1 });
+    // The replaced image's record is dropped: one entry, 5 records.
+    expect((await store.list()).map((e) => e.records)).toEqual([5]);
+  });
+
+  it('a store that cannot be written: the run completes from memory and says why', async () => {
+    const store = new MemoryTokenStore();
+    store.failWrites = new Error('storage full');
+    const done = await new JobQueue().add(1, (ctx) =>
+      runVislocJob(request(1), ctx, withStore(deps(new VislocCache(), [], { prepared: 0 }), store)),
+    ).outcome;
+    expect(done.status).toBe('done');
+    if (done.status !== 'done') return;
+    expect(done.value.databaseEncoded).toBe(5);
+    expect(done.value.tokenCache).toMatchObject({ location: 'memory', stored: 0, bytes: 0 });
+    expect(done.value.tokenCache?.warning).toMatch(/storage full.*kept in memory/);
   });
 });

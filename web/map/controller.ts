@@ -168,6 +168,7 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
         type: 'visloc',
         database: database.images.map((im, i) => ({ name: im.name, file: dbFiles[i], camToWorld: im.camToWorld })),
         databaseKey: database.key,
+        databaseName: database.name,
         queries: s.queries.map((q, i) => ({ name: q.name, file: queryFiles[i] })),
         retrieval,
         robust: s.robust,
