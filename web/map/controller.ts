@@ -31,6 +31,8 @@ export interface MapModeDeps {
   message(kind: MessageKind, topic: string, text: string): void;
   clearTopic(topic: string): void;
   updateResolution(resolution: 224 | 512): void;
+  /** Asks the worker for the token caches again (Settings lists them). */
+  refreshTokenCaches(): void;
 }
 
 export interface MapModeController {
@@ -44,6 +46,7 @@ export interface MapModeController {
 
 export const TOPIC_MAP_INPUT = 'map-input';
 export const TOPIC_MAP_RUN = 'map-run';
+export const TOPIC_MAP_TOKEN_CACHE = 'map-token-cache';
 const PREVIEW = 160;
 
 const messageOf = (e: unknown): string =>
@@ -222,11 +225,17 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
         });
         return true;
       }
-      case 'visloc-done':
+      case 'visloc-done': {
         end('done', ev.summary);
+        const warning = ev.summary.tokenCache?.warning;
+        if (warning) deps.message('warning', TOPIC_MAP_TOKEN_CACHE, `Token cache: ${warning}`);
+        else deps.clearTopic(TOPIC_MAP_TOKEN_CACHE);
+        deps.refreshTokenCaches();
         return true;
+      }
       case 'cancelled':
         end('cancelled');
+        deps.refreshTokenCaches();
         return true;
       case 'error':
         deps.message('error', TOPIC_MAP_RUN, `Localization failed: ${ev.message}`);

@@ -21,6 +21,7 @@ import type { LocalizedQueryData } from '../../src/worker/protocol.ts';
 import type { MapModeController } from './controller.ts';
 import { folderFromDrop, folderFromPicked } from './folder-files.ts';
 import type { MapModeState } from './state.ts';
+import { tokenCacheLine } from './token-cache-line.ts';
 
 function dropZone(label: string, testid: string, input: HTMLInputElement, onDrop: (e: DragEvent) => void): HTMLElement {
   const zone = h(
@@ -128,6 +129,7 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
   const runButton = h('button', { type: 'button', class: 'primary', onclick: () => actions.run() }, 'Localize queries');
   const cancelButton = h('button', { type: 'button', onclick: () => actions.cancel() }, 'Cancel');
   const status = h('p', { class: 'status', role: 'status', 'data-testid': 'map-status' });
+  const tokenCacheText = h('p', { class: 'hint', 'data-testid': 'map-token-cache' });
   const locCard = h(
     'section',
     { class: 'card', 'aria-labelledby': 'map-loc-heading' },
@@ -149,6 +151,7 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
     resolution.element,
     h('div', { class: 'actions' }, runButton, cancelButton),
     status,
+    tokenCacheText,
   );
 
   // Map card
@@ -331,12 +334,13 @@ export function mapModeView(controller: MapModeController, app: Store<AppState>)
           ? `${s.run.stageText} — ${s.run.done} of ${s.run.total} queries`
           : o
             ? o.status === 'done'
-              ? `Done: ${o.summary?.queries ?? 0} queries in ${formatDuration(o.summary?.elapsedMs ?? 0)} (${o.summary?.backend ?? ''}, ${o.summary?.resolution ?? ''}; ${o.summary?.databaseEncoded ?? 0} database images encoded, the rest from the worker’s token cache)`
+              ? `Done: ${o.summary?.queries ?? 0} queries in ${formatDuration(o.summary?.elapsedMs ?? 0)} (${o.summary?.backend ?? ''}, ${o.summary?.resolution ?? ''}; ${o.summary?.databaseEncoded ?? 0} database images encoded)`
               : o.status === 'cancelled'
                 ? `Cancelled after ${doneResults(s).length} queries.`
                 : 'Failed (see the message above).'
             : ''),
     );
+    setText(tokenCacheText, o?.summary ? tokenCacheLine(o.summary) : '');
     const any = doneResults(s).length > 0;
     for (const b of [exportJson, exportTum, exportColmap]) b.disabled = !any || s.run !== null;
     if (scene) {

@@ -11,5 +11,8 @@ export interface ShellActions {
   cancelModelLoad(): void;
   removeCached(model: string): void;
   refreshCache(): void;
+  /** Deletes one database token cache entry, or all of them without an id. */
+  removeTokenCache(id?: string): void;
+  refreshTokenCaches(): void;
   dismissMessage(id: number): void;
 }

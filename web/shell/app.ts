@@ -73,6 +73,7 @@ export function startApp(root: HTMLElement): void {
   const map = createMapMode({
     ...modeDeps,
     updateResolution: (resolution) => shell.actions.updateSettings({ resolution }),
+    refreshTokenCaches: shell.actions.refreshTokenCaches,
   });
 
   function onEvent(ev: WorkerEvent): void {

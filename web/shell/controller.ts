@@ -97,6 +97,12 @@ export function createShell(deps: ShellDeps): ShellController {
     refreshCache() {
       client.send({ type: 'cache-info' });
     },
+    removeTokenCache(id) {
+      client.send(id === undefined ? { type: 'token-cache-clear' } : { type: 'token-cache-clear', id });
+    },
+    refreshTokenCaches() {
+      client.send({ type: 'token-cache-info' });
+    },
     dismissMessage(id) {
       set((s) => ({ messages: s.messages.filter((m) => m.id !== id) }));
     },
@@ -109,6 +115,10 @@ export function createShell(deps: ShellDeps): ShellController {
       case 'ready':
         set({ capabilities: ev.capabilities });
         client.send({ type: 'cache-info' });
+        client.send({ type: 'token-cache-info' });
+        return;
+      case 'token-caches':
+        set({ tokenCaches: { location: ev.location, reason: ev.reason, entries: ev.entries } });
         return;
       case 'cache': {
         set({ cache: { kind: ev.kind, entries: ev.entries, usage: ev.usage, quota: ev.quota } });

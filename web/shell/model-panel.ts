@@ -12,6 +12,7 @@ import type { AppState, Store } from './state.ts';
 import { chooseBackend } from '../../src/worker/backend-select.ts';
 import type { BackendPreference, DtypePreference } from '../../src/worker/protocol.ts';
 import { h, setChildren, setText, show, uniqueId } from '../ui/dom.ts';
+import { tokenCachePanel } from './token-cache-panel.ts';
 
 const CHOICE_LABELS: Record<ModelChoice, string> = {
   'Reloc3r-224': 'Reloc3r-224',
@@ -178,6 +179,7 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
     loadedText,
     settings,
     cacheBox,
+    tokenCachePanel(store, actions),
   );
 
   const render = (s: AppState, prev: AppState | null): void => {

@@ -11,6 +11,7 @@ import type {
   DownloadInfo,
   LoadedModelInfo,
   ProgressStage,
+  TokenCacheEntryInfo,
 } from '../../src/worker/protocol.ts';
 
 export type MessageKind = 'error' | 'warning' | 'info';
@@ -46,12 +47,21 @@ export interface CacheState {
   quota: number | null;
 }
 
+/** The map mode's persistent database token caches, as the worker reports them. */
+export interface TokenCachesState {
+  /** 'opfs', or 'memory' when nothing persists here (`reason` says why). */
+  location: string;
+  reason: string | null;
+  entries: TokenCacheEntryInfo[];
+}
+
 export interface AppState {
   capabilities: Capabilities | null;
   settings: Settings;
   model: ModelState;
   messages: AppMessage[];
   cache: CacheState | null;
+  tokenCaches: TokenCachesState | null;
 }
 
 export type Listener<S> = (state: S, previous: S) => void;
@@ -87,6 +97,7 @@ export function initialState(settings: Settings): AppState {
     model: { loaded: null, loading: null },
     messages: [],
     cache: null,
+    tokenCaches: null,
   };
 }
 

@@ -1,6 +1,11 @@
 /** Number and size formatting for the UI (pure). */
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
 
+/** Binary mebibytes with one decimal ("4.6 MiB"), as the token cache sizes are stated. */
+export function formatMiB(bytes: number): string {
+  return Number.isFinite(bytes) && bytes >= 0 ? `${(bytes / 1048576).toFixed(1)} MiB` : '–';
+}
+
 export function formatBytes(bytes: number): string {
   if (!Number.isFinite(bytes) || bytes < 0) return '–';
   if (bytes < 1000) return `${bytes} B`;
