@@ -54,11 +54,37 @@ const cacheEvent = (complete: boolean) => ({
 });
 
 describe('shell controller', () => {
+  it('keeps the token caches the worker reports; Remove and Clear all ask for exactly that entry or all', () => {
+    const t = setup();
+    const entries = [
+      {
+        id: 'ab'.repeat(16),
+        database: 'office-db',
+        model: 'small',
+        resolution: 224,
+        dtype: 'fp32',
+        backend: 'wasm',
+        images: 8,
+        bytes: 4_800_000,
+        updatedAt: null,
+      },
+    ];
+    t.shell.handleEvent({ type: 'token-caches', requestId: 3, location: 'opfs', reason: null, entries });
+    expect(t.store.get().tokenCaches).toEqual({ location: 'opfs', reason: null, entries });
+    t.shell.actions.removeTokenCache('ab'.repeat(16));
+    t.shell.actions.removeTokenCache();
+    expect(t.sent.map(({ requestId: _, ...r }) => r)).toEqual([
+      { type: 'token-cache-clear', id: 'ab'.repeat(16) },
+      { type: 'token-cache-clear' },
+    ]);
+  });
+
   it('ready asks for the cache; a complete cached copy of the chosen model loads at start, once', () => {
     const t = setup();
     t.shell.handleEvent({ type: 'ready', capabilities: { wasmThreads: 1 } as Capabilities });
     expect(t.store.get().capabilities).toEqual({ wasmThreads: 1 });
-    expect(t.sent.map((r) => r.type)).toEqual(['cache-info']);
+    expect(t.sent.map((r) => r.type)).toEqual(['cache-info', 'token-cache-info']);
+    t.sent.splice(1, 1);
     t.shell.handleEvent(cacheEvent(true));
     expect(t.store.get().cache).toEqual({ kind: 'OPFS', entries: cacheEvent(true).entries, usage: 10, quota: 100 });
     expect(t.sent[1]).toMatchObject({
