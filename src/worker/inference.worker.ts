@@ -677,19 +677,28 @@ async function handle(req: WorkerRequest): Promise<void> {
       }
       return;
     case 'token-cache-info':
-    case 'token-cache-clear':
       try {
-        if (req.type === 'token-cache-clear') {
-          const { store } = await tokenStore();
-          await store?.remove(req.id);
-          // The worker's memory copy of a cleared database goes too, so the next run really encodes again.
-          vislocCache.clear();
-        }
         await tokenCacheReport(req.requestId);
       } catch (e) {
         postError(req.requestId, e, 'cache');
       }
       return;
+    case 'token-cache-clear': {
+      // Queued like a run: the worker's memory copy of the database goes too (so the next run really encodes
+      // again), which must not happen under a running localization.
+      const { position, outcome } = queue.add(req.requestId, async () => {
+        await (await tokenStore()).store?.remove(req.id);
+        vislocCache.clear();
+      });
+      settle(
+        req.requestId,
+        position,
+        outcome,
+        () => void tokenCacheReport(req.requestId).catch((e: unknown) => postError(req.requestId, e, 'cache')),
+        'cache',
+      );
+      return;
+    }
     case 'cache-remove':
       try {
         await (await cache()).remove(req.model);

@@ -8,7 +8,7 @@ export interface MapDatabase {
   format: PosedDatabaseFormat;
   images: { name: string; camToWorld: Mat4Rows }[];
   notes: string[];
-  /** Content key for the worker's token cache: names, sizes and modification times of the image files. */
+  /** Content key for the worker's in-memory tokens: names, sizes and modification times of the image files. */
   key: string;
 }
 
