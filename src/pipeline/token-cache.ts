@@ -9,13 +9,13 @@
  * Record bytes: "R3TOKENS" | u32 version (1) | u32 header length H | H bytes of JSON {key, rows, cols, dim} |
  * zero padding to a multiple of 4 | rows*cols*dim float32, little-endian.
  */
-import { createSHA256, sha256 } from 'hash-wasm';
+import { createXXHash128, sha256 } from 'hash-wasm';
 import { errorMessage } from '../common/error-message.ts';
 import type { TokenStore } from '../weights/token-store.ts';
 
 /** What, besides the image, changes the tokens. */
 export interface TokenIdentity {
-  /** The weights' identity: a catalog model with its file's size/ETag, or a local file's SHA-256 (and its config). */
+  /** The weights' identity: a catalog model with its file's size/ETag, or a local file's xxHash128 (and its config). */
   model: string;
   resolution: number;
   dtype: string;
@@ -57,12 +57,16 @@ export function contentHash(bytes: Uint8Array): Promise<string> {
   return sha256(bytes);
 }
 
-/** SHA-256 of a stream's bytes (a model file of any size, read chunk by chunk), lower-case hex. */
+/**
+ * xxHash128 of a stream's bytes (a weights file of any size, read chunk by chunk), lower-case hex. Not SHA-256: it
+ * only has to tell files apart, and on the shared 2-core VM hash-wasm's xxHash128 ran at 968 MiB/s against
+ * SHA-256's 114 MiB/s, i.e. about 2 s instead of 15 s for the 1.7 GB checkpoint.
+ */
 export async function streamContentHash(
   stream: ReadableStream<Uint8Array>,
   onBytes?: (bytes: number) => void,
 ): Promise<string> {
-  const hasher = await createSHA256();
+  const hasher = await createXXHash128();
   hasher.init();
   const reader = stream.getReader();
   let bytes = 0;

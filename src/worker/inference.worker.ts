@@ -468,7 +468,7 @@ function tokenStore(): ReturnType<typeof openBrowserTokenStore> {
 
 /**
  * What the token cache keys the weights by: a catalog model by its cached file (size, ETag, download time) and the
- * copy in use; a local or URL checkpoint by the SHA-256 of the bytes ORT loaded (read once per load). Both with the
+ * copy in use; a local or URL checkpoint by the xxHash128 of the bytes ORT loaded (read once per load). Both with the
  * architecture.
  */
 async function modelIdentity(loaded: LoadedModel, requestId: number): Promise<string> {
@@ -492,10 +492,10 @@ async function modelIdentity(loaded: LoadedModel, requestId: number): Promise<st
     progress(
       requestId,
       'visloc',
-      `Identifying ${loaded.info.label} for the token cache (SHA-256, once per model load): ${fmtMB(bytes)} of ${fmtMB(total)}…`,
+      `Identifying ${loaded.info.label} for the token cache (hashing, once per model load): ${fmtMB(bytes)} of ${fmtMB(total)}…`,
     );
   });
-  return JSON.stringify(['sha256', digest, total, architecture]);
+  return JSON.stringify(['xxh128', digest, total, architecture]);
 }
 
 async function tokenCacheReport(requestId: number): Promise<void> {

@@ -51,7 +51,7 @@ export interface PersistentTokens {
   /** null: none here (`unavailableReason` says why). */
   store: TokenStore | null;
   unavailableReason: string | null;
-  /** The loaded model's weights identity (catalog file size/ETag, or a local file's SHA-256). */
+  /** The loaded model's weights identity (catalog file size/ETag, or a local file's xxHash128). */
   modelIdentity(): Promise<string>;
   /** SHA-256 of an image file's bytes. */
   hashImage(file: File): Promise<string>;

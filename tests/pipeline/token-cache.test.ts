@@ -1,9 +1,11 @@
 /**
  * The token cache's platform-free part: record bytes round-trip bit for bit and refuse another key, shape or
- * length; entry ids change with every field that changes the tokens; SHA-256 matches the FIPS 180-2 test vector;
+ * length; entry ids change with every field that changes the tokens; SHA-256 matches the FIPS 180-2 test vector,
+ * the streamed weights hash equals hash-wasm's one-shot xxHash128 of the same bytes;
  * a run's cache view counts hits, writes records, treats a bad record as a miss and degrades to memory when the
  * store cannot be written.
  */
+import { xxhash128 } from 'hash-wasm';
 import { describe, expect, it } from 'vitest';
 import {
   contentHash,
@@ -97,20 +99,24 @@ describe('keys and hashes', () => {
     expect(new Set([base, ...variants]).size).toBe(6);
   });
 
-  it('SHA-256 of "abc" is the FIPS 180-2 vector, whole or streamed in pieces', async () => {
+  it('SHA-256 of "abc" is the FIPS 180-2 vector; a weights stream in pieces hashes as the whole', async () => {
     const abc = new TextEncoder().encode('abc');
-    const vector = 'ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad';
-    expect(await contentHash(abc)).toBe(vector);
+    expect(await contentHash(abc)).toBe('ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad');
+    const bytes = new Uint8Array(100_000).map((_, i) => (i * 7919) & 255);
     const stream = new ReadableStream<Uint8Array>({
       start(c) {
-        c.enqueue(abc.subarray(0, 1));
-        c.enqueue(abc.subarray(1));
+        c.enqueue(bytes.subarray(0, 1));
+        c.enqueue(bytes.subarray(1, 65_537));
+        c.enqueue(bytes.subarray(65_537));
         c.close();
       },
     });
     const seen: number[] = [];
-    expect(await streamContentHash(stream, (n) => seen.push(n))).toBe(vector);
-    expect(seen).toEqual([1, 3]);
+    const streamed = await streamContentHash(stream, (n) => seen.push(n));
+    expect(streamed).toBe(await xxhash128(bytes));
+    expect(streamed).toMatch(/^[0-9a-f]{32}$/);
+    expect(streamed).not.toBe(await xxhash128(bytes.subarray(1)));
+    expect(seen).toEqual([1, 65_537, 100_000]);
   });
 
   it('entry metas are checked when read back', () => {
