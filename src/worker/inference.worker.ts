@@ -454,7 +454,11 @@ async function runVisloc(req: VislocRequest, ctx: JobContext): Promise<VislocSum
     cache: vislocCache,
     tokens: {
       ...(await tokenStore()),
-      modelIdentity: () => (loaded.identity ??= modelIdentity(loaded, req.requestId)),
+      modelIdentity: () =>
+        (loaded.identity ??= modelIdentity(loaded, req.requestId).catch((e: unknown) => {
+          loaded.identity = null; // the next run tries again
+          throw e;
+        })),
       hashImage: hashFile,
     },
   });

@@ -33,6 +33,7 @@ import {
   type VislocEngine,
 } from '../pipeline/visloc.ts';
 import type { JobContext } from './job-queue.ts';
+import { errorMessage } from '../common/error-message.ts';
 import type { DtypePreference, Resolution, RunBackend, VislocRequest, VislocSummary, WorkerEvent } from './protocol.ts';
 
 export interface VislocJobDeps {
@@ -185,8 +186,16 @@ async function openTokenCache(
     stage: 'visloc',
     message: 'Identifying the model for the token cache…',
   });
+  let model: string | null = null;
+  let unavailable = tokens.unavailableReason;
+  try {
+    model = await tokens.modelIdentity();
+  } catch (e) {
+    unavailable = `the model could not be identified for the token cache (${errorMessage(e)}), so its tokens are kept in memory only`;
+  }
+  ctx.checkpoint();
   const identity: TokenIdentity = {
-    model: await tokens.modelIdentity(),
+    model: model ?? 'unidentified',
     resolution: req.resolution,
     dtype: deps.dtype,
     backend: deps.backend,
@@ -204,7 +213,7 @@ async function openTokenCache(
     hashes.push(await tokens.hashImage(d.file));
   }
   const entry = await tokenEntryId(req.databaseName, identity);
-  const cache = new DatabaseTokenCache(tokens.store, entry, identity, tokens.unavailableReason);
+  const cache = new DatabaseTokenCache(model === null ? null : tokens.store, entry, identity, unavailable);
   const meta = (): TokenEntryMeta => ({
     version: 1,
     database: req.databaseName,

@@ -208,4 +208,18 @@ describe('runVislocJob with a persistent token store', () => {
     expect(done.value.tokenCache).toMatchObject({ location: 'memory', stored: 0, bytes: 0 });
     expect(done.value.tokenCache?.warning).toMatch(/storage full.*kept in memory/);
   });
+
+  it('a model that cannot be identified: memory only, with the reason, and nothing read or written', async () => {
+    const store = new MemoryTokenStore();
+    const d = withStore(deps(new VislocCache(), [], { prepared: 0 }), store);
+    const done = await new JobQueue().add(1, (ctx) =>
+      runVislocJob(request(1), ctx, {
+        ...d,
+        tokens: { ...d.tokens!, modelIdentity: () => Promise.reject(new Error('blob gone')) },
+      }),
+    ).outcome;
+    expect(done.status === 'done' && done.value.tokenCache).toMatchObject({ location: 'memory', fromCache: 0 });
+    expect(done.status === 'done' && done.value.tokenCache?.warning).toMatch(/could not be identified \(blob gone\)/);
+    expect(store.files.size).toBe(0);
+  });
 });
