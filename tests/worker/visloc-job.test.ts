@@ -219,7 +219,9 @@ describe('runVislocJob with a persistent token store', () => {
       }),
     ).outcome;
     expect(done.status === 'done' && done.value.tokenCache).toMatchObject({ location: 'memory', fromCache: 0 });
-    expect(done.status === 'done' && done.value.tokenCache?.warning).toMatch(/could not be identified \(blob gone\)/);
+    expect(done.status === 'done' && done.value.tokenCache?.warning).toMatch(
+      /could not be identified for the token cache \(blob gone\)/,
+    );
     expect(store.files.size).toBe(0);
   });
 });
