@@ -9,7 +9,6 @@
  * Record bytes: "R3TOKENS" | u32 version (1) | u32 header length H | H bytes of JSON {key, rows, cols, dim} |
  * zero padding to a multiple of 4 | rows*cols*dim float32, little-endian.
  */
-import { createXXHash128, sha256 } from 'hash-wasm';
 import { errorMessage } from '../common/error-message.ts';
 import type { TokenStore } from '../weights/token-store.ts';
 
@@ -52,20 +51,25 @@ export class TokenRecordError extends Error {
   }
 }
 
-/** SHA-256 of some bytes, lower-case hex. */
-export function contentHash(bytes: Uint8Array): Promise<string> {
-  return sha256(bytes);
+const hex = (digest: ArrayBuffer): string =>
+  Array.from(new Uint8Array(digest), (b) => b.toString(16).padStart(2, '0')).join('');
+
+/** SHA-256 of some bytes (SubtleCrypto: in every browser, worker and Node 20), lower-case hex. */
+export async function contentHash(bytes: Uint8Array | string): Promise<string> {
+  const data = typeof bytes === 'string' ? new TextEncoder().encode(bytes) : bytes;
+  return hex(await crypto.subtle.digest('SHA-256', data as Uint8Array<ArrayBuffer>));
 }
 
 /**
  * xxHash128 of a stream's bytes (a weights file of any size, read chunk by chunk), lower-case hex. Not SHA-256: it
  * only has to tell files apart, and on the shared 2-core VM hash-wasm's xxHash128 ran at 968 MiB/s against
- * SHA-256's 114 MiB/s, i.e. about 2 s instead of 15 s for the 1.7 GB checkpoint.
+ * SHA-256's 114 MiB/s, i.e. about 2 s instead of 15 s for the 1.7 GB checkpoint. Loaded on first use (its own chunk).
  */
 export async function streamContentHash(
   stream: ReadableStream<Uint8Array>,
   onBytes?: (bytes: number) => void,
 ): Promise<string> {
+  const { createXXHash128 } = await import('hash-wasm');
   const hasher = await createXXHash128();
   hasher.init();
   const reader = stream.getReader();
@@ -87,7 +91,7 @@ export function tokenRecordKey(identity: TokenIdentity, imageHash: string): stri
 
 /** The entry (folder) of one database under one identity: 32 hex digits. */
 export async function tokenEntryId(database: string, identity: TokenIdentity): Promise<string> {
-  const full = await sha256(
+  const full = await contentHash(
     JSON.stringify([VERSION, database, identity.model, identity.resolution, identity.dtype, identity.backend]),
   );
   return full.slice(0, 32);
