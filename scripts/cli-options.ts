@@ -1,8 +1,9 @@
 /**
- * Options that several commands share (--model, --res, --threads, --dtype, --keyframes): one parseArgs definition, one
+ * Options that several commands share (--model, --res, --threads, --dtype, --runtime, --keyframes): one parseArgs definition, one
  * parse rule with one error wording, and one help text each, so that `pose`, `localize` and `eval` cannot drift.
  */
 import type { PreprocessMode } from '../src/image/preprocess.ts';
+import type { OrtRuntime } from '../src/model/runtime/types.ts';
 import type { Dtype } from '../src/node.ts';
 import { CliError } from './cli-support.ts';
 
@@ -11,6 +12,7 @@ export const MODEL_OPTION = { model: { type: 'string' } } as const;
 export const RES_OPTION = { res: { type: 'string', default: '512' } } as const;
 export const THREADS_OPTION = { threads: { type: 'string' } } as const;
 export const DTYPE_OPTION = { dtype: { type: 'string', default: 'fp32' } } as const;
+export const RUNTIME_OPTION = { runtime: { type: 'string', default: 'node' } } as const;
 
 export const MODEL_HELP =
   'a model.safetensors (or legacy .pth) file, a folder holding one, an http(s) URL, or Reloc3r-224 or Reloc3r-512 ' +
@@ -22,6 +24,9 @@ export const DTYPE_HELP =
   'fp32 (default; the reference precision), fp16 (half-size copy, upcast at load: same speed) or q8 (int8 Linear ' +
   'weights in the encoder and decoder blocks, per output channel: faster and smaller, approximate). Copies are ' +
   'converted once into the weights cache.';
+export const RUNTIME_HELP =
+  "node (default: onnxruntime-node's CPU provider) or web (onnxruntime-web's WASM in Node: the same kernels as " +
+  'the app in a browser on WASM, several times slower)';
 export const KEYFRAMES_HELP = "two 0-based indices, or 'first' / 'last'";
 
 /**
@@ -75,6 +80,27 @@ export function parseDtype(value: string | undefined): Dtype {
   const v = value ?? 'fp32';
   if (v !== 'fp32' && v !== 'fp16' && v !== 'q8') throw new CliError(`--dtype must be fp32, fp16 or q8, got '${v}'`, 2);
   return v;
+}
+
+/** --runtime: which ONNX Runtime runs the network in this process. */
+export type CliRuntime = 'node' | 'web';
+
+export function parseRuntime(value: string | undefined): CliRuntime {
+  const v = value ?? 'node';
+  if (v !== 'node' && v !== 'web') throw new CliError(`--runtime must be node or web, got '${v}'`, 2);
+  return v;
+}
+
+/** The public API's device for a --runtime: onnxruntime-node's CPU provider, or onnxruntime-web's WASM. */
+export function deviceForRuntime(runtime: CliRuntime): 'cpu' | 'wasm' {
+  return runtime === 'web' ? 'wasm' : 'cpu';
+}
+
+/** The OrtRuntime for a --runtime (imported only when chosen, so each runtime package is needed only then). */
+export async function ortRuntimeFor(runtime: CliRuntime, threads: number | undefined): Promise<OrtRuntime> {
+  if (runtime === 'web')
+    return (await import('../src/model/runtime/ort-web.ts')).createOrtWebRuntime({ numThreads: threads });
+  return (await import('../src/model/runtime/ort-node.ts')).ortNodeRuntime;
 }
 
 /** One side of --keyframes: a 0-based index, or the first / last of however many there turn out to be. */

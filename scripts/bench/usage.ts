@@ -11,10 +11,11 @@ export const BENCH_SUBCOMMANDS = `Subcommands:
   stages      (default) each pipeline stage, side by side on every backend; writes results/
   localize    video localization frames/s, keyframe token cache vs naive
   full-size   the full-size model end to end on every runtime, fp32 and fp16, with peak memory
-  memory      peak memory of one runtime / weight layout, one JSON line`;
+  memory      peak memory of one runtime / weight layout, one JSON line
+  visloc      visual localization per query: retrieval, encoder, K decoder passes, averaging (K = 2, 5, 10)`;
 
 export const BENCH_USAGE = `reloc3r bench [stages] [options]          (npm run bench -- [options])
-reloc3r bench localize|full-size|memory [options]   (reloc3r bench SUBCOMMAND --help)
+reloc3r bench localize|full-size|memory|visloc [options]   (reloc3r bench SUBCOMMAND --help)
 
 ${BENCH_SUBCOMMANDS}
 
@@ -86,3 +87,25 @@ ${CHECKPOINT_NOTE}
   --layout ranges|whole-file     external data per session, or the whole file             default ranges
   --weights-as bytes|path|reader the file in memory, its path (ORT reads it), or a byte source  default bytes
   --checkpoint FILE              a full-size checkpoint instead of the random one`;
+
+export const BENCH_VISLOC_USAGE = `reloc3r bench visloc [options]          (npm run bench:visloc -- [options])
+
+Visual localization per query (the paper's top-K protocol), split into built-in retrieval, the query's
+encoder pass, the K decoder passes and the motion averaging, for K = 2, 5, 10. Database: the 17 posed TUM
+fr3 rgb_1hz frames of ../shared/data, encoded once up front; queries: the first N of them, each against the
+others. Images are decoded and preprocessed before timing. K values interleave within each round (order
+alternating per round); medians over queries x rounds. Writes results/bench-visloc-<date>[-small][-web].md
+and .json and prints the markdown.
+${CHECKPOINT_NOTE}
+
+  --small                the golden small model instead (../shared/golden/reloc3r-small: the overheads,
+                         not the network's cost; seconds, not minutes)
+  --res 224|512          input size                                            default 224
+  --queries N            query images                                          default 3
+  --rounds N             rounds (every query at every K each round)            default 2
+  --runtime node|web     onnxruntime-node CPU, or onnxruntime-web WASM in Node default node
+  --threads N            intra-op threads                                      default: the runtime's
+  --checkpoint FILE      a full-size checkpoint instead of the random one
+  --out DIR              where to write the results                            default results/
+  --no-write             print only
+  --json                 print the JSON report instead of the markdown`;

@@ -1,25 +1,24 @@
 /**
- * Benchmark (not a test): visual localization per query, split into retrieval, the query's encoder pass, the K
- * decoder passes and the motion averaging, for K = 2, 5, 10 (the paper's top-2/5/10; its RTX 4090 figures
- * are 54, 122 and 235 ms per query), onnxruntime-node CPU.
- *
- *   npm run bench:visloc -- [--checkpoint FILE | --small] [--res 224|512] [--queries N] [--threads N] [--json]
+ * `reloc3r bench visloc` (= `npm run bench:visloc`): visual localization per query, split into retrieval, the
+ * query's encoder pass, the K decoder passes and the motion averaging, for K = 2, 5, 10 (the paper's top-2/5/10;
+ * its RTX 4090 figures are 54, 122 and 235 ms per query), on onnxruntime-node CPU or onnxruntime-web WASM in Node.
  *
  * - Model: the random full-size checkpoint of the other benchmarks (official key layout, generated once into
- *   $RELOC3R_BENCH_DIR), or --small (the golden small model: shows the overheads, not the network's cost).
+ *   $RELOC3R_BENCH_DIR), --checkpoint FILE, or --small (the golden small model: shows the overheads, not the
+ *   network's cost).
  * - Database: ../shared/data/tum_fr3_long_office rgb_1hz (17 posed frames, 640x480), encoded once up front
  *   (built-in retrieval needs every descriptor); queries: the first N of those frames (default 3), each
  *   against the other 16. Images are decoded and preprocessed before timing starts, so "encoder" is the pass.
- * - For each K, every query runs once per round (2 rounds, K values interleaved per round so load changes
- *   on this shared machine hit all alike); medians over queries x rounds.
+ * - For each K, every query runs once per round (K values interleaved per round, their order alternating, so
+ *   load changes on this shared machine hit all alike); medians over queries x rounds.
  */
-import { writeFileSync, mkdirSync } from 'node:fs';
+import { mkdirSync, writeFileSync } from 'node:fs';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { parseArgs } from 'node:util';
 import { readPosedDatabase } from '../../src/database/read-posed-database.ts';
+import { median } from '../../src/geometry/statistics.ts';
 import { decodeImageFile } from '../../src/image/decode-node.ts';
-import { preprocessImage, type PreprocessedImage, type PreprocessMode } from '../../src/image/preprocess.ts';
+import { preprocessImage, type PreprocessedImage } from '../../src/image/preprocess.ts';
 import { loadModelNode } from '../../src/model/load-model-node.ts';
 import { networkVislocEngine, type NetworkView } from '../../src/pipeline/visloc-network.ts';
 import {
@@ -30,54 +29,70 @@ import {
   type LocalizedQuery,
 } from '../../src/pipeline/visloc.ts';
 import { resolveCheckpointNode } from '../../src/weights/checkpoint-source-node.ts';
+import { CliError, log, parseCommandArgs } from '../cli-support.ts';
+import {
+  ortRuntimeFor,
+  parsePositiveInt,
+  parseRes,
+  parseRuntime,
+  parseThreads,
+  RUNTIME_OPTION,
+  THREADS_OPTION,
+} from '../cli-options.ts';
+import { nodeFolder } from '../visloc/node-folder.ts';
 import { ensureRandomCheckpoint } from './checkpoint.ts';
 import { machineInfo } from './machine.ts';
-import { nodeFolder } from '../visloc/node-folder.ts';
 
 const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
-const log = (s: string): void => void process.stderr.write(`${s}\n`);
-const median = (v: number[]): number => {
-  const s = [...v].sort((a, b) => a - b);
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
-};
 const KS = [2, 5, 10];
-const ROUNDS = 2;
+const RUNTIME_LABEL = { node: 'onnxruntime-node CPU', web: 'onnxruntime-web WASM (Node)' } as const;
 
-async function main(): Promise<void> {
-  const { values: v } = parseArgs({
+export async function runBenchVisloc(argv: string[]): Promise<number> {
+  const { values: v } = parseCommandArgs('bench visloc', argv, {
     options: {
       checkpoint: { type: 'string' },
       small: { type: 'boolean', default: false },
       res: { type: 'string', default: '224' },
       queries: { type: 'string', default: '3' },
-      threads: { type: 'string' },
+      rounds: { type: 'string', default: '2' },
+      ...THREADS_OPTION,
+      ...RUNTIME_OPTION,
+      out: { type: 'string' },
+      'no-write': { type: 'boolean', default: false },
       json: { type: 'boolean', default: false },
     },
   });
-  const res = Number(v.res) as PreprocessMode;
-  if (res !== 224 && res !== 512) throw new Error('--res must be 224 or 512');
-  const spec = v.small
-    ? join(repoRoot, '../shared/golden/reloc3r-small/model.safetensors')
-    : (v.checkpoint ?? (await ensureRandomCheckpoint({ log })).file);
-  const loaded = await loadModelNode(await resolveCheckpointNode(spec, {}), {
-    numThreads: v.threads === undefined ? undefined : Number(v.threads),
-  });
-  const model = loaded.model;
+  const res = parseRes(v.res);
+  const queryCount = parsePositiveInt(v.queries, '--queries') as number;
+  const rounds = parsePositiveInt(v.rounds, '--rounds') as number;
+  const threads = parseThreads(v.threads);
+  const runtime = parseRuntime(v.runtime);
+  if (v.small && v.checkpoint !== undefined) throw new CliError('give --small or --checkpoint FILE, not both', 2);
 
+  const machine = machineInfo(repoRoot);
   const dataRoot = join(repoRoot, '../shared/data/tum_fr3_long_office');
   const folder = await nodeFolder(dataRoot);
   const all = (await readPosedDatabase(folder)).images.filter((im) => im.file.startsWith('rgb_1hz/'));
   const db = all.map((im) => ({ ...im, file: join(dataRoot, im.file) }));
+  if (queryCount > db.length) throw new CliError(`--queries: the database has ${db.length} images`, 2);
+  const queries = db.slice(0, queryCount);
   const pre = new Map<string, PreprocessedImage>();
   for (const im of db) pre.set(im.file, preprocessImage(await decodeImageFile(im.file), res));
+  const spec = v.small
+    ? join(repoRoot, '../shared/golden/reloc3r-small/model.safetensors')
+    : (v.checkpoint ?? (await ensureRandomCheckpoint({ log })).file);
+  const loaded = await loadModelNode(await resolveCheckpointNode(spec, {}), {
+    runtime: await ortRuntimeFor(runtime, threads),
+    numThreads: threads,
+  });
+  const model = loaded.model;
+
   const engine = networkVislocEngine(model, async (im) => pre.get(im.file) as PreprocessedImage);
   const encoded = createEncodedDatabase<NetworkView>(db);
   const t0 = performance.now();
   await encodeWholeDatabase(engine, encoded, { onProgress: (p) => log(`database ${p.done}/${p.total}`) });
   const dbMs = performance.now() - t0;
   const tokenBytes = encoded.views[0] ? encoded.views[0].enc.tokens.size * 4 : 0;
-  const queries = db.slice(0, Number(v.queries));
 
   const byK = new Map<number, LocalizedQuery[]>(KS.map((k) => [k, []]));
   // Warm-up: one query at K = 2 (session first-run costs).
@@ -85,12 +100,12 @@ async function main(): Promise<void> {
     retrieval: { kind: 'tokens', top: 2 },
   }))
     void _;
-  for (let round = 0; round < ROUNDS; round++) {
+  for (let round = 0; round < rounds; round++) {
     for (const q of queries) {
       for (const k of round % 2 === 0 ? KS : [...KS].reverse()) {
         for await (const r of localizeQueries(engine, encoded, [q], { retrieval: { kind: 'tokens', top: k } })) {
           byK.get(k)?.push(r);
-          log(`round ${round + 1} K=${k} ${q.name}: ${r.timingsMs.total.toFixed(0)} ms`);
+          log(`round ${round + 1}/${rounds} K=${k} ${q.name}: ${r.timingsMs.total.toFixed(0)} ms`);
         }
       }
     }
@@ -112,7 +127,6 @@ async function main(): Promise<void> {
       totalMs: median(t.map((x) => x.total)),
     };
   });
-  const machine = machineInfo(repoRoot);
   const model_ = v.small ? 'golden small model (reloc3r-small)' : 'full-size architecture, random weights';
   const date = new Date().toISOString().slice(0, 10);
   const result = {
@@ -120,16 +134,19 @@ async function main(): Promise<void> {
     machine,
     model: model_,
     res,
-    threads: v.threads ?? 'all cores',
+    runtime: RUNTIME_LABEL[runtime],
+    threads: threads ?? 'default',
+    queries: queries.length,
+    rounds,
     database: { images: db.length, encodeMs: dbMs, tokenBytesPerImage: tokenBytes },
     rows,
   };
   const fmt = (x: number) => (x >= 100 ? x.toFixed(0) : x >= 1 ? x.toFixed(1) : x.toFixed(3));
   const md = [
-    `#### Visual localization per query (scripts/bench/visloc.ts), ${date}`,
+    `#### Visual localization per query (\`reloc3r bench visloc\`), ${date}`,
     '',
-    `${model_}, ${res}x${res === 224 ? 224 : 384} input, onnxruntime-node CPU, ${machine.cpu} (${machine.logicalCores} logical cores), load average ${machine.loadAverage ?? '?'} at start.`,
-    `Database: TUM fr3 rgb_1hz, ${db.length} images, encoded once in ${fmt(dbMs)} ms (${fmt(dbMs / db.length)} ms/image; tokens ${(tokenBytes / 2 ** 20).toFixed(2)} MiB/image kept). Built-in retrieval (token-mean descriptor). Medians over ${queries.length} queries x ${ROUNDS} rounds.`,
+    `${model_}, ${res}x${res === 224 ? 224 : 384} input, ${RUNTIME_LABEL[runtime]}${threads ? ` (${threads} threads)` : ''}, ${machine.cpu} (${machine.logicalCores} logical cores), load average ${machine.loadAverage ?? '?'} at start.`,
+    `Database: TUM fr3 rgb_1hz, ${db.length} images, encoded once in ${fmt(dbMs)} ms (${fmt(dbMs / db.length)} ms/image; tokens ${(tokenBytes / 2 ** 20).toFixed(2)} MiB/image kept). Built-in retrieval (token-mean descriptor). Medians over ${queries.length} queries x ${rounds} rounds.`,
     '',
     '| K | Retrieval | Encoder (query) | K decoder passes | per pass | Averaging | Total / query |',
     '| --- | --- | --- | --- | --- | --- | --- |',
@@ -141,14 +158,13 @@ async function main(): Promise<void> {
   ].join('\n');
   if (v.json) process.stdout.write(`${JSON.stringify(result)}\n`);
   else process.stdout.write(md);
-  mkdirSync(join(repoRoot, 'results'), { recursive: true });
-  const base = join(repoRoot, 'results', `bench-visloc-${date}${v.small ? '-small' : ''}`);
+  if (v['no-write']) return 0;
+  const outDir = resolve(v.out ?? join(repoRoot, 'results'));
+  mkdirSync(outDir, { recursive: true });
+  const suffix = `${v.small ? '-small' : ''}${runtime === 'web' ? '-web' : ''}`;
+  const base = join(outDir, `bench-visloc-${date}${suffix}`);
   writeFileSync(`${base}.md`, md);
   writeFileSync(`${base}.json`, `${JSON.stringify(result, null, 1)}\n`);
   log(`written ${base}.md and .json`);
+  return 0;
 }
-
-main().catch((e: unknown) => {
-  process.stderr.write(`bench visloc: ${e instanceof Error ? e.message : String(e)}\n`);
-  process.exit(1);
-});

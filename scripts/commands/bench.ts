@@ -1,5 +1,11 @@
 import { CliError, type CliCommand } from '../cli-support.ts';
-import { BENCH_FULL_SIZE_USAGE, BENCH_LOCALIZE_USAGE, BENCH_MEMORY_USAGE, BENCH_USAGE } from '../bench/usage.ts';
+import {
+  BENCH_FULL_SIZE_USAGE,
+  BENCH_LOCALIZE_USAGE,
+  BENCH_MEMORY_USAGE,
+  BENCH_USAGE,
+  BENCH_VISLOC_USAGE,
+} from '../bench/usage.ts';
 
 interface Subcommand {
   usage: string;
@@ -18,6 +24,7 @@ const SUBCOMMANDS: Readonly<Record<string, Subcommand>> = {
     run: async (argv) => (await import('../bench/full-size.ts')).runBenchFullSize(argv),
   },
   memory: { usage: BENCH_MEMORY_USAGE, run: async (argv) => (await import('../bench/memory.ts')).runBenchMemory(argv) },
+  visloc: { usage: BENCH_VISLOC_USAGE, run: async (argv) => (await import('../bench/visloc.ts')).runBenchVisloc(argv) },
 };
 
 /** The subcommand named first (a word, not an option), else `stages`; and the arguments after it. */
@@ -33,10 +40,10 @@ function pick(argv: string[]): { sub: Subcommand; rest: string[] } {
   return { sub, rest };
 }
 
-/** `reloc3r bench [stages|localize|full-size|memory]` (= `npm run bench`): the measurement entry points. */
+/** `reloc3r bench [stages|localize|full-size|memory|visloc]` (= `npm run bench`): the measurement entry points. */
 export const command: CliCommand = {
   name: 'bench',
-  summary: 'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory',
+  summary: 'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory, visloc',
   usage: BENCH_USAGE,
   usageFor(argv) {
     return pick(argv).sub.usage;

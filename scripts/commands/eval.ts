@@ -20,8 +20,11 @@ import {
   parseRes,
   parseThreads,
   resolveKeyframeRefs,
+  parseRuntime,
   RES_HELP,
   RES_OPTION,
+  RUNTIME_HELP,
+  RUNTIME_OPTION,
   THREADS_HELP,
   THREADS_OPTION,
 } from '../cli-options.ts';
@@ -34,7 +37,7 @@ import { errorMessage } from '../../src/common/error-message.ts';
 
 const usage = `reloc3r eval --data DIR (--model PATH_OR_URL | --oracle) [options]
        reloc3r eval --visloc --db DB --queries Q (--model M | --oracle) [--pairs FILE [--top K] | --retrieve K]
-                    [--robust] [--res 224|512] [--json]
+                    [--robust] [--res 224|512] [--runtime node|web] [--json]
 
 Relative-pose evaluation as the reference's eval_relpose.py (AUC@5/10/20 of max(rotation, translation-direction)
 error per pair, in percent), or localization against two keyframes with GT database poses.
@@ -59,6 +62,7 @@ ${helpRow('--keyframes I,J', 17, `the two keyframes, with --localize: ${KEYFRAME
   --max-pairs N    evaluate only the first N listed pairs
 ${helpRow('--threads N', 17, THREADS_HELP)}
 ${helpRow('--dtype D', 17, DTYPE_HELP)}
+${helpRow('--runtime R', 17, RUNTIME_HELP)}
   --seed N         the oracle's random seed (default 777)
   --csv PATH       per-pair (or per-frame) errors as CSV
   --plot PATH.svg  error curves (fraction of pairs vs threshold: rotation, translation, max; AUC marked)
@@ -109,6 +113,7 @@ export const command: CliCommand = {
         'max-pairs': { type: 'string' },
         ...THREADS_OPTION,
         ...DTYPE_OPTION,
+        ...RUNTIME_OPTION,
         seed: { type: 'string' },
         csv: { type: 'string' },
         plot: { type: 'string' },
@@ -141,6 +146,8 @@ export const command: CliCommand = {
     const numThreads = parseThreads(v.threads);
     const dtype = parseDtype(v.dtype);
     if (v.oracle && dtype !== 'fp32') throw new CliError('--dtype applies to --model, not --oracle', 2);
+    const runtime = parseRuntime(v.runtime);
+    if (v.oracle && runtime !== 'node') throw new CliError('--runtime applies to --model, not --oracle', 2);
     const seed = v.seed === undefined ? 777 : Number(v.seed);
     if (!Number.isInteger(seed) || seed < 0)
       throw new CliError(`--seed must be a non-negative integer, got '${v.seed}'`, 2);
@@ -177,7 +184,7 @@ export const command: CliCommand = {
     const t0 = performance.now();
     const source: PoseSource = v.oracle
       ? oraclePoseSource(seed)
-      : await loadNetworkPoseSource(v.model as string, { res, preprocess, numThreads, dtype });
+      : await loadNetworkPoseSource(v.model as string, { res, preprocess, numThreads, dtype, runtime });
     const settings =
       source.kind === 'oracle' ? `oracle seed ${seed} (no images are read)` : `res ${res}, preprocess ${preprocess}`;
     const header: ReportHeader = { set: ds.name, format: ds.format, source: source.name, settings };

@@ -24,6 +24,8 @@ import {
   MODEL_HELP,
   MODEL_OPTION,
   parseDtype,
+  parseRuntime,
+  deviceForRuntime,
   parseKeyframesOption,
   parseRes,
   parseThreads,
@@ -31,6 +33,8 @@ import {
   resolveKeyframeRefs,
   RES_HELP,
   RES_OPTION,
+  RUNTIME_HELP,
+  RUNTIME_OPTION,
   THREADS_HELP,
   THREADS_OPTION,
   type KeyframeRef,
@@ -40,10 +44,11 @@ import { openFrameInput, type FrameInput } from '../video-frames-node.ts';
 
 const usage = `reloc3r localize FRAMES_DIR_OR_VIDEO --model PATH_OR_URL [--res 224|512] [--keyframes first,last|I,J]
         [--seq] [--baseline METRES] [--frames N | --fps F] [--json] [--tum PATH] [--colmap DIR]
-        [--poses-json PATH] [--frames-out DIR] [--threads N] [--dtype fp32|fp16|q8] [--quiet]
+        [--poses-json PATH] [--frames-out DIR] [--threads N] [--dtype fp32|fp16|q8] [--runtime node|web]
+        [--quiet]
 
 Camera pose of every frame of a video (or a folder of images) against two keyframes (Reloc3r visual
-localization, the reference video demo; onnxruntime-node, CPU).
+localization, the reference video demo; onnxruntime-node CPU, or --runtime web).
 
   FRAMES_DIR_OR_VIDEO  a folder of images (all of them, natural name order) or a video (through ffmpeg)
 ${helpRow('--model', 13, MODEL_HELP)}
@@ -62,6 +67,7 @@ ${helpRow('--keyframes', 13, `the two database frames A,B among the used frames:
   --frames-out DIR    keep the extracted video frames in DIR (default: a temp folder, removed at the end)
 ${helpRow('--threads', 13, THREADS_HELP)}
 ${helpRow('--dtype', 13, DTYPE_HELP)}
+${helpRow('--runtime', 13, RUNTIME_HELP)}
   --quiet      no per-frame progress on stderr
 
 Progress (one line per frame, with an ETA) goes to stderr. A frame flagged degenerate has rays that are
@@ -231,6 +237,7 @@ export const command: CliCommand = {
         'frames-out': { type: 'string' },
         ...THREADS_OPTION,
         ...DTYPE_OPTION,
+        ...RUNTIME_OPTION,
         quiet: { type: 'boolean', default: false },
       },
     });
@@ -245,6 +252,7 @@ export const command: CliCommand = {
     const numThreads = parseThreads(values.threads);
     const say = values.quiet ? () => undefined : log;
     const dtype = parseDtype(values.dtype);
+    const runtime = parseRuntime(values.runtime);
 
     const tStart = performance.now();
     const input = await openFrameInput(positionals[0], { sampling, outDir: values['frames-out'] });
@@ -265,7 +273,7 @@ export const command: CliCommand = {
       const keyframes = keyframesOf(values.keyframes, keyframeRefs, input.frames.length);
       const printDownload = progressPrinter();
       const reloc3r = await Reloc3r.load(model, {
-        device: 'cpu',
+        device: deviceForRuntime(runtime),
         dtype,
         threads: numThreads,
         onProgress: (p) => {

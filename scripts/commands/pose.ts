@@ -7,23 +7,29 @@ import {
   MODEL_HELP,
   MODEL_OPTION,
   parseDtype,
+  parseRuntime,
+  deviceForRuntime,
   parseRes,
   parseThreads,
   requireModel,
   RES_HELP,
   RES_OPTION,
+  RUNTIME_HELP,
+  RUNTIME_OPTION,
   THREADS_HELP,
   THREADS_OPTION,
 } from '../cli-options.ts';
 import { progressPrinter } from '../progress.ts';
 
-const usage = `reloc3r pose IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--dtype fp32|fp16|q8] [--threads N] [--json]
+const usage = `reloc3r pose IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--dtype fp32|fp16|q8] [--runtime node|web]
+       [--threads N] [--json]
 
-Relative camera pose of IMG2 with respect to IMG1 (Reloc3r, onnxruntime-node, CPU).
+Relative camera pose of IMG2 with respect to IMG1 (Reloc3r; onnxruntime-node CPU, or --runtime web).
 
 ${helpRow('--model', 11, MODEL_HELP)}
 ${helpRow('--res', 11, RES_HELP)}
 ${helpRow('--dtype', 11, DTYPE_HELP)}
+${helpRow('--runtime', 11, RUNTIME_HELP)}
 ${helpRow('--threads', 11, THREADS_HELP)}
   --json     print exactly one JSON object on stdout:
              {T_1from2, T_2from1 (4x4 row-major, translation as the network outputs it),
@@ -47,6 +53,7 @@ export const command: CliCommand = {
         ...MODEL_OPTION,
         ...RES_OPTION,
         ...DTYPE_OPTION,
+        ...RUNTIME_OPTION,
         ...THREADS_OPTION,
         json: { type: 'boolean', default: false },
       },
@@ -56,12 +63,13 @@ export const command: CliCommand = {
     const model = requireModel(values.model);
     const resolution = parseRes(values.res);
     const dtype = parseDtype(values.dtype);
+    const runtime = parseRuntime(values.runtime);
     const numThreads = parseThreads(values.threads);
 
     const tStart = performance.now();
     const printDownload = progressPrinter();
     const reloc3r = await Reloc3r.load(model, {
-      device: 'cpu',
+      device: deviceForRuntime(runtime),
       dtype,
       threads: numThreads,
       onProgress: (p) => {

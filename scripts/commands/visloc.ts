@@ -4,12 +4,25 @@ import { NOMINAL_FOV_DEG } from '../../src/geometry/formats/colmap.ts';
 import { vislocColmap, vislocPosesJson, vislocTum } from '../../src/pipeline/visloc-export.ts';
 import { translationOf } from '../../src/geometry/mat4.ts';
 import { overlapProxy, poseError } from '../../src/eval/visloc.ts';
-import type { PreprocessMode } from '../../src/image/preprocess.ts';
 import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
+import {
+  helpRow,
+  MODEL_OPTION,
+  parsePositiveInt,
+  parseRes,
+  parseRuntime,
+  parseThreads,
+  RES_OPTION,
+  RUNTIME_HELP,
+  RUNTIME_OPTION,
+  THREADS_HELP,
+  THREADS_OPTION,
+} from '../cli-options.ts';
 import { runVisloc, type VislocRun } from '../visloc/run-visloc.ts';
 
 const usage = `reloc3r visloc --db DB --queries Q (--model M | --oracle) [--pairs FILE [--top K] | --retrieve K]
-        [--robust] [--res 224|512] [--json] [--tum PATH] [--colmap DIR] [--poses-json PATH] [--threads N]
+        [--robust] [--res 224|512] [--runtime node|web] [--threads N] [--json] [--tum PATH] [--colmap DIR]
+        [--poses-json PATH]
 
 Visual localization against a posed database (the paper's top-K protocol): each query is encoded, K database
 images are retrieved, one decoder pass per (database, query) pair gives T_dbFromQuery, and motion averaging
@@ -38,31 +51,22 @@ Retrieval (default: all database images):
   --colmap DIR   queries as a COLMAP text model (nominal intrinsics, ${NOMINAL_FOV_DEG} deg on the long side)
   --poses-json PATH   database (keyframe: true) and queries in the app's poses JSON
   --tum-trajectory FILE, --tum-images DIR   a TUM database's trajectory and image folder (inside --db)
-  --threads N    onnxruntime intra-op threads`;
-
-function positiveInt(v: string | undefined, flag: string): number | undefined {
-  if (v === undefined) return undefined;
-  if (!/^\d+$/.test(v) || !(Number(v) > 0)) throw new CliError(`${flag} must be a positive integer, got '${v}'`, 2);
-  return Number(v);
-}
-
-export function parseRes(v: string): PreprocessMode {
-  if (v === '224' || v === '512') return Number(v) as PreprocessMode;
-  throw new CliError(`--res must be 224 or 512, got '${v}'`, 2);
-}
+${helpRow('--runtime', 13, RUNTIME_HELP)}
+${helpRow('--threads N', 13, THREADS_HELP)}`;
 
 /** Options shared with `reloc3r eval --visloc`. */
 export const VISLOC_OPTIONS = {
   db: { type: 'string' },
   queries: { type: 'string' },
-  model: { type: 'string' },
+  ...MODEL_OPTION,
   oracle: { type: 'boolean', default: false },
   pairs: { type: 'string' },
   top: { type: 'string' },
   retrieve: { type: 'string' },
   robust: { type: 'boolean', default: false },
-  res: { type: 'string', default: '512' },
-  threads: { type: 'string' },
+  ...RES_OPTION,
+  ...THREADS_OPTION,
+  ...RUNTIME_OPTION,
   seed: { type: 'string' },
   'tum-trajectory': { type: 'string' },
   'tum-images': { type: 'string' },
@@ -81,6 +85,8 @@ export function vislocRunOptions(v: VislocValues, command: string) {
     throw new CliError('give --pairs FILE or --retrieve K, not both', 2);
   if (v.top !== undefined && v.pairs === undefined)
     throw new CliError('--top K applies to a --pairs list (use --retrieve K for built-in retrieval)', 2);
+  const runtime = parseRuntime(v.runtime);
+  if (v.oracle && runtime !== 'node') throw new CliError('--runtime applies to --model, not --oracle', 2);
   const seed = v.seed === undefined ? 777 : Number(v.seed);
   if (!Number.isInteger(seed) || seed < 0)
     throw new CliError(`--seed must be a non-negative integer, got '${v.seed}'`, 2);
@@ -89,12 +95,13 @@ export function vislocRunOptions(v: VislocValues, command: string) {
     queries: v.queries,
     dbOptions: { tumTrajectory: v['tum-trajectory'], tumImages: v['tum-images'] },
     pairs: v.pairs,
-    top: positiveInt(v.top, '--top'),
-    retrieve: positiveInt(v.retrieve, '--retrieve'),
+    top: parsePositiveInt(v.top, '--top'),
+    retrieve: parsePositiveInt(v.retrieve, '--retrieve'),
     robust: v.robust === true,
     model: v.model ?? null,
     res: parseRes(v.res ?? '512'),
-    threads: positiveInt(v.threads, '--threads'),
+    threads: parseThreads(v.threads),
+    runtime,
     seed,
   };
 }

@@ -17,6 +17,7 @@ import { preprocessImage, type PreprocessedImage, type PreprocessMode } from '..
 import { encodeImage, transformsFromPrediction } from '../../src/pipeline/relative-pose.ts';
 import type { EncodedImage, Reloc3rModel } from '../../src/model/reloc3r-model.ts';
 import { log } from '../cli-support.ts';
+import { ortRuntimeFor, type CliRuntime } from '../cli-options.ts';
 import { progressPrinter } from '../progress.ts';
 
 export type PreprocessKind = 'wild' | 'dataset';
@@ -80,15 +81,18 @@ export function networkPoseSource(model: Reloc3rModel, options: NetworkSourceOpt
   };
 }
 
-/** Resolves `--model` (path, folder, URL, catalog name), loads it on onnxruntime-node and wraps it. */
+/** Resolves `--model` (path, folder, URL, catalog name), loads it (onnxruntime-node by default) and wraps it. */
 export async function loadNetworkPoseSource(
   spec: string,
-  options: Omit<NetworkSourceOptions, 'label'> & { numThreads?: number; dtype?: WeightsDtype },
+  options: Omit<NetworkSourceOptions, 'label'> & { numThreads?: number; dtype?: WeightsDtype; runtime?: CliRuntime },
 ): Promise<PoseSource> {
   const checkpoint = await resolveCheckpointNode(spec, { onProgress: progressPrinter() });
   if (checkpoint.notice) log(checkpoint.notice);
   const dtype = options.dtype ?? 'fp32';
-  const loaded = await loadModelNode(await checkpointForDtype(checkpoint, dtype), { numThreads: options.numThreads });
+  const loaded = await loadModelNode(await checkpointForDtype(checkpoint, dtype), {
+    runtime: await ortRuntimeFor(options.runtime ?? 'node', options.numThreads),
+    numThreads: options.numThreads,
+  });
   const { info } = loaded.model;
   const label = `${checkpoint.label} (${loaded.configFrom === 'config.json' ? 'config.json' : 'official architecture'}, ${info.runtime}/${info.backend}, ${dtype})`;
   return networkPoseSource(loaded.model, { ...options, label }, true);

@@ -29,6 +29,7 @@ import {
 } from '../../src/pipeline/visloc.ts';
 import { resolveCheckpointNode } from '../../src/weights/checkpoint-source-node.ts';
 import { CliError, log } from '../cli-support.ts';
+import { ortRuntimeFor, type CliRuntime } from '../cli-options.ts';
 import { progressPrinter } from '../progress.ts';
 import { nodeFolder } from './node-folder.ts';
 
@@ -44,6 +45,8 @@ export interface VislocRunOptions {
   model: string | null;
   res: PreprocessMode;
   threads?: number;
+  /** Which ONNX Runtime runs the network (default onnxruntime-node). */
+  runtime?: CliRuntime;
   seed?: number;
   onQuery?: (done: number, total: number, q: LocalizedQuery) => void;
 }
@@ -168,7 +171,10 @@ export async function runVisloc(o: VislocRunOptions): Promise<VislocRun> {
   else {
     const checkpoint = await resolveCheckpointNode(o.model, { onProgress: progressPrinter() });
     if (checkpoint.notice) log(checkpoint.notice);
-    const loaded = await loadModelNode(checkpoint, { numThreads: o.threads });
+    const loaded = await loadModelNode(checkpoint, {
+      runtime: await ortRuntimeFor(o.runtime ?? 'node', o.threads),
+      numThreads: o.threads,
+    });
     const res = o.res;
     const load = async (im: VislocImage) => {
       const path = (im as QueryImage).path;

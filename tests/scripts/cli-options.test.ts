@@ -4,6 +4,8 @@ import {
   parseKeyframesOption,
   parsePositiveInt,
   parseRes,
+  parseRuntime,
+  deviceForRuntime,
   parseThreads,
   requireModel,
   resolveKeyframeRefs,
@@ -78,5 +80,21 @@ describe('helpRow', () => {
     for (const line of lines) expect(line.length).toBeLessThanOrEqual(110);
     for (const line of lines.slice(1)) expect(line).toMatch(/^ {12}word\d/);
     expect(lines.join(' ').replace(/\s+/g, ' ').trim()).toBe(`--flag ${text}`);
+  });
+});
+
+describe('--runtime (pose, localize, visloc, eval, bench visloc)', () => {
+  it('node (the default) or web, mapped to the public API device', () => {
+    expect(parseRuntime(undefined)).toBe('node');
+    expect(parseRuntime('node')).toBe('node');
+    expect(parseRuntime('web')).toBe('web');
+    expect(deviceForRuntime('node')).toBe('cpu');
+    expect(deviceForRuntime('web')).toBe('wasm');
+  });
+
+  it.each(['wasm', 'Node', '', 'gpu'])('rejects %j with exit code 2', (text) => {
+    const e = thrownCliError(() => parseRuntime(text));
+    expect(e.exitCode).toBe(2);
+    expect(e.message).toBe(`--runtime must be node or web, got '${text}'`);
   });
 });

@@ -9,6 +9,7 @@ describe('reloc3r bench', () => {
     [['localize'], 'reloc3r bench localize [options]\n'],
     [['full-size'], 'reloc3r bench full-size [options]\n'],
     [['memory'], 'reloc3r bench memory [options]\n'],
+    [['visloc'], 'reloc3r bench visloc [options] '],
   ])('bench %j --help prints that subcommand usage', async (args, start) => {
     const r = await runCli('bench', ...args, '--help');
     expect(r.status).toBe(0);
@@ -18,7 +19,7 @@ describe('reloc3r bench', () => {
 
   it('the default help lists every subcommand', async () => {
     const r = await runCli('bench', '--help');
-    for (const sub of ['stages', 'localize', 'full-size', 'memory'])
+    for (const sub of ['stages', 'localize', 'full-size', 'memory', 'visloc'])
       expect(r.stdout).toMatch(new RegExp(`^  ${sub} `, 'm'));
   });
 
@@ -34,6 +35,9 @@ describe('reloc3r bench', () => {
     [['localize', '--res', '300'], /--res 224 or 512/],
     [['memory', '--runtime', 'gpu'], /--runtime must be node or web/],
     [['memory', '--bogus'], /Unknown option '--bogus'.*see reloc3r bench memory --help/],
+    [['visloc', '--runtime', 'gpu'], /--runtime must be node or web, got 'gpu'/],
+    [['visloc', '--queries', '0'], /--queries must be a positive integer/],
+    [['visloc', '--small', '--checkpoint', 'x.safetensors'], /--small or --checkpoint FILE, not both/],
   ])('bench %j refuses bad options before any work, exit 2', async (args, message) => {
     const r = await runCli('bench', ...args);
     expect(r.status).toBe(2);

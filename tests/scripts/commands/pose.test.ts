@@ -50,6 +50,29 @@ describe('reloc3r pose', () => {
     );
   });
 
+  it('--runtime web runs onnxruntime-web WASM in Node and reproduces the golden poses at 224 (2e-3)', () => {
+    const r = pose(
+      img('view1.png'),
+      img('view2.png'),
+      '--model',
+      smallModelDir,
+      '--res',
+      '224',
+      '--runtime',
+      'web',
+      '--json',
+    );
+    expect(r.status, r.stderr).toBe(0);
+    const out = JSON.parse(r.stdout) as { T_1from2: number[][]; T_2from1: number[][]; backend: string };
+    expect(out.backend).toBe('onnxruntime-web/wasm');
+    expect(
+      maxDiff(out.T_1from2, readNpy(join(smallModelDir, 'case-224', 'pose2_view2_head_2to1.npy')).data),
+    ).toBeLessThan(2e-3);
+    expect(
+      maxDiff(out.T_2from1, readNpy(join(smallModelDir, 'case-224', 'pose1_view1_head_1to2.npy')).data),
+    ).toBeLessThan(2e-3);
+  });
+
   it('--dtype fp16 converts the weights once into the cache and stays within 2e-3 of the golden poses', () => {
     const cache = mkdtempSync(join(tmpdir(), 'r3-cache-'));
     const run = () =>
@@ -132,7 +155,7 @@ describe('reloc3r pose', () => {
     expectOneLineError(pose(img('view1.png'), img('view2.png'), '--model', dir), /shape|missing|expected/i);
   });
 
-  it('missing model, wrong --res, wrong --dtype, one image', () => {
+  it('missing model, wrong --res, wrong --dtype, wrong --runtime, one image', () => {
     expectOneLineError(
       pose(img('view1.png'), img('view2.png'), '--model', '/nonexistent/model.safetensors'),
       /no such checkpoint/,
@@ -144,6 +167,10 @@ describe('reloc3r pose', () => {
     expectOneLineError(
       pose(img('view1.png'), img('view2.png'), '--model', smallModelDir, '--dtype', 'int8'),
       /--dtype must be fp32, fp16 or q8, got 'int8'/,
+    );
+    expectOneLineError(
+      pose(img('view1.png'), img('view2.png'), '--model', smallModelDir, '--runtime', 'wasm'),
+      /--runtime must be node or web, got 'wasm'/,
     );
     expectOneLineError(pose(img('view1.png'), '--model', smallModelDir), /expected two images/);
     expectOneLineError(pose(img('view1.png'), img('view2.png')), /--model is required/);

@@ -167,6 +167,11 @@ describe('reloc3r visloc', () => {
     );
     expect(both.status).toBe(2);
     expect(both.stderr).toMatch(/--pairs FILE or --retrieve K, not both/);
+    const runtime = await runCli('visloc', '--db', strecha, '--queries', strecha, '--model', 'm', '--runtime', 'gpu');
+    expect(runtime.status).toBe(2);
+    expect(runtime.stderr).toMatch(/--runtime must be node or web, got 'gpu'/);
+    const oracleRuntime = await runCli('visloc', '--db', strecha, '--queries', strecha, '--oracle', '--runtime', 'web');
+    expect(oracleRuntime.stderr).toMatch(/--runtime applies to --model, not --oracle/);
     const plain = await runCli('visloc', '--db', strecha, '--queries', join(tum, 'rgb_1hz'), '--oracle');
     expect(plain.stderr).toMatch(/--oracle needs posed queries/);
     expect(readdirSync(strecha)).toContain('gt.json'); // nothing written into the data
