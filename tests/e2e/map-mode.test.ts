@@ -2,9 +2,10 @@
  * The map mode of the built app in headless Chromium (WASM), small golden checkpoint at 224: a posed database
  * folder (the app's poses JSON beside 8 TUM RGB-D frames, GT poses) and 3 query photos; a run cancelled at once
  * ends as cancelled and leaves the app usable; the next run shows 8 database frusta and 3 localized query frusta,
- * and its JSON export's query poses equal `reloc3r visloc` on the same folders (sharp + onnxruntime-node, an
- * independent decode and runtime): rotations within 1e-6, centres within 1e-5 m, the same database images used; no console errors; no
- * request leaves 127.0.0.1; a folder that is no database gives its message and keeps the loaded one.
+ * and its JSON export's query poses equal `reloc3r visloc --runtime web` on the same folders (the CLI's decode and
+ * preprocessing, onnxruntime-web's WASM kernels in Node: the app's runtime): every camToWorld entry within 1e-6,
+ * the same database images used; no console errors; no request leaves 127.0.0.1; a folder that is no database
+ * gives its message and keeps the loaded one.
  */
 import { copyFileSync, mkdirSync, mkdtempSync, writeFileSync } from 'node:fs';
 import { readFile } from 'node:fs/promises';
@@ -63,6 +64,8 @@ beforeAll(async () => {
       '224',
       '--retrieve',
       '2',
+      '--runtime',
+      'web',
       '--json',
     ),
   ]);
@@ -132,7 +135,7 @@ describe('map mode (poses-JSON database of 8 TUM frames, 3 queries, small golden
     expect(await p.getByTestId('map-result-row').count()).toBe(3);
   });
 
-  it('the JSON export equals reloc3r visloc (rotation 1e-6, centre 1e-5 m), same database images used', async () => {
+  it('the JSON export equals reloc3r visloc --runtime web (1e-6 per entry), same database images used', async () => {
     const p = page();
     const [dl] = await Promise.all([
       p.waitForEvent('download'),
@@ -146,15 +149,20 @@ describe('map mode (poses-JSON database of 8 TUM frames, 3 queries, small golden
     cli.queries.forEach((q, i) =>
       q.database.forEach((d) => expect(rows[i], JSON.stringify(cli.queries[i].database)).toContain(d)),
     );
-    // Rotation entries agree to 1e-6. Centres: onnxruntime-web WASM and onnxruntime-node CPU kernels differ in
-    // the last float32 bits of the heads, and the ray intersection amplifies that by 1/conditioning: measured
-    // 1.6e-6 m on these frames, so the centre bound is 1e-5 m (the scene spans ~2 m).
-    queries.forEach((q, i) => {
-      const rot = (m: Mat4Rows) => m.slice(0, 3).map((r) => r.slice(0, 3));
-      const centre = (m: Mat4Rows) => m.slice(0, 3).map((r) => [r[3]]);
-      expect(maxAbsDiff(rot(q.camToWorld), rot(cli.queries[i].camToWorld)), q.name).toBeLessThan(1e-6);
-      expect(maxAbsDiff(centre(q.camToWorld), centre(cli.queries[i].camToWorld)), q.name).toBeLessThan(1e-5);
-    });
+    // Same runtime and kernels (onnxruntime-web WASM) as the app: measured bit-identical here (CLI at 1 or 2
+    // threads). Against onnxruntime-node CPU the heads differ in their last float32 bits, which the ray
+    // intersection amplifies: 3.3e-7 in rotation, 1.6e-6 m in the centres on these frames.
+    const rot = (m: Mat4Rows) => m.slice(0, 3).map((r) => r.slice(0, 3));
+    const centre = (m: Mat4Rows) => m.slice(0, 3).map((r) => [r[3]]);
+    const diffs = queries.map((q, i) => ({
+      name: q.name,
+      rotation: maxAbsDiff(rot(q.camToWorld), rot(cli.queries[i].camToWorld)),
+      centre: maxAbsDiff(centre(q.camToWorld), centre(cli.queries[i].camToWorld)),
+    }));
+    for (const d of diffs) {
+      expect(d.rotation, JSON.stringify(diffs)).toBeLessThan(1e-6);
+      expect(d.centre, JSON.stringify(diffs)).toBeLessThan(1e-6);
+    }
   });
 
   it('no console errors; no request left 127.0.0.1', () => {
