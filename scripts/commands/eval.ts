@@ -73,7 +73,10 @@ ${helpRow('--runtime R', 17, RUNTIME_HELP)}
 Visual localization (--visloc): every posed query (DB itself: the 7 Scenes / Cambridge test split, or each
 database image against the others) is localized as by reloc3r visloc (see its --help for DB, Q and retrieval);
 reports the median centre error (m) and rotation error (deg) of the scene and the share of queries within
-(0.05 m, 5 deg), (0.25 m, 2 deg), (0.5 m, 5 deg), (5 m, 10 deg). --oracle must give 0 error.
+(0.05 m, 5 deg), (0.25 m, 2 deg), (0.5 m, 5 deg), (5 m, 10 deg). --oracle must give 0 error. Also the GT
+rotation and centre distance between each query and the images it used (median and mean).
+  --reference-pairs FILE   also the recall of the images used against FILE's first K per query (K = the
+                           number used), e.g. a list from reloc3r pairs --from-poses
 
 Note: ${CLAMP_NOTE}.`;
 
@@ -104,6 +107,7 @@ export const command: CliCommand = {
       options: {
         ...VISLOC_OPTIONS,
         visloc: { type: 'boolean', default: false },
+        'reference-pairs': { type: 'string' },
         data: { type: 'string' },
         ...MODEL_OPTION,
         ...RES_OPTION,
@@ -123,7 +127,7 @@ export const command: CliCommand = {
     const v = parsed.values;
     if (v.visloc) {
       if (v.data !== undefined) throw new CliError('--visloc takes --db and --queries, not --data', 2);
-      return evalVisloc(v, v.json);
+      return evalVisloc(v, v.json, v['reference-pairs']);
     }
     for (const flag of [
       'db',
@@ -134,6 +138,7 @@ export const command: CliCommand = {
       'robust',
       'tum-trajectory',
       'tum-images',
+      'reference-pairs',
     ] as const) {
       if (v[flag] !== undefined && v[flag] !== false) throw new CliError(`--${flag} applies to --visloc only`, 2);
     }

@@ -1,5 +1,6 @@
 import { mkdir, writeFile } from 'node:fs/promises';
 import { join } from 'node:path';
+import { writePairsFile } from '../../src/geometry/formats/pairs-file.ts';
 import { NOMINAL_FOV_DEG } from '../../src/geometry/formats/colmap.ts';
 import { vislocColmap, vislocPosesJson, vislocTum } from '../../src/pipeline/visloc-export.ts';
 import { translationOf } from '../../src/geometry/mat4.ts';
@@ -22,7 +23,7 @@ import { runVisloc, type VislocRun } from '../visloc/run-visloc.ts';
 
 const usage = `reloc3r visloc --db DB --queries Q (--model M | --oracle) [--pairs FILE [--top K] | --retrieve K]
         [--robust] [--res 224|512] [--runtime node|web] [--threads N] [--json] [--tum PATH] [--colmap DIR]
-        [--poses-json PATH]
+        [--poses-json PATH] [--pairs-out FILE]
 
 Visual localization against a posed database (the paper's top-K protocol): each query is encoded, K database
 images are retrieved, one decoder pass per (database, query) pair gives T_dbFromQuery, and motion averaging
@@ -50,6 +51,7 @@ Retrieval (default: all database images):
   --tum PATH     queries as TUM text (timestamp from a numeric file name, else the query's position)
   --colmap DIR   queries as a COLMAP text model (nominal intrinsics, ${NOMINAL_FOV_DEG} deg on the long side)
   --poses-json PATH   database (keyframe: true) and queries in the app's poses JSON
+  --pairs-out FILE    the database images each query used, as a pairs file (QUERY DATABASE lines, in order)
   --tum-trajectory FILE, --tum-images DIR   a TUM database's trajectory and image folder (inside --db)
 ${helpRow('--runtime', 13, RUNTIME_HELP)}
 ${helpRow('--threads N', 13, THREADS_HELP)}`;
@@ -133,7 +135,7 @@ export function queryJson(run: VislocRun) {
 
 async function writeExports(
   run: VislocRun,
-  v: { tum?: string; colmap?: string; 'poses-json'?: string },
+  v: { tum?: string; colmap?: string; 'poses-json'?: string; 'pairs-out'?: string },
 ): Promise<void> {
   const write = async (path: string, text: string, what: string) => {
     try {
@@ -144,6 +146,12 @@ async function writeExports(
     log(`${what} written to ${path}`);
   };
   if (v.tum) await write(v.tum, vislocTum(run.results, run.database.name), 'TUM trajectory');
+  if (v['pairs-out'])
+    await write(
+      v['pairs-out'],
+      writePairsFile(run.results.map((r) => ({ query: r.name, database: r.retrieved.map((d) => d.name) }))),
+      'pairs file',
+    );
   if (v['poses-json']) await write(v['poses-json'], vislocPosesJson(run.dbImages, run.results), 'poses JSON');
   if (v.colmap) {
     let text;
@@ -179,6 +187,7 @@ export const command: CliCommand = {
         tum: { type: 'string' },
         colmap: { type: 'string' },
         'poses-json': { type: 'string' },
+        'pairs-out': { type: 'string' },
       },
     });
     const options = vislocRunOptions(v, 'visloc');

@@ -1,11 +1,62 @@
 /** `reloc3r eval --visloc`: runs the visual localization (run-visloc.ts) on posed queries and scores it per scene. */
+import { readFile } from 'node:fs/promises';
+import { readPairsFile } from '../../src/geometry/formats/pairs-file.ts';
 import { median } from '../../src/geometry/statistics.ts';
-import { overlapProxy, poseError, summarizeVisloc, thresholdKey, VISLOC_THRESHOLDS } from '../../src/eval/visloc.ts';
+import {
+  overlapProxy,
+  poseError,
+  retrievalRecall,
+  summarizeVisloc,
+  thresholdKey,
+  VISLOC_THRESHOLDS,
+} from '../../src/eval/visloc.ts';
+import { nameResolver } from '../../src/pipeline/retrieval.ts';
 import { CliError, log, writeJson } from '../cli-support.ts';
 import { queryJson, vislocRunOptions } from '../commands/visloc.ts';
-import { runVisloc } from '../visloc/run-visloc.ts';
+import { runVisloc, type VislocRun } from '../visloc/run-visloc.ts';
 
-export async function evalVisloc(values: Parameters<typeof vislocRunOptions>[0], json: boolean): Promise<number> {
+const mean = (v: readonly number[]): number => v.reduce((a, b) => a + b, 0) / v.length;
+
+/** --reference-pairs: each query's reference list as database indices (names resolved as for --pairs). */
+async function readReference(path: string, run: VislocRun): Promise<Map<string, number[]>> {
+  let text;
+  try {
+    text = await readFile(path, 'utf8');
+  } catch (e) {
+    throw new CliError(
+      `cannot read the reference pairs file ${path} (${(e as NodeJS.ErrnoException).code ?? String(e)})`,
+      2,
+    );
+  }
+  let lists;
+  try {
+    lists = readPairsFile(text);
+  } catch (e) {
+    throw new CliError(`--reference-pairs ${path}: ${e instanceof Error ? e.message : String(e)}`, 2);
+  }
+  const resolveDb = nameResolver(run.dbImages.map((d) => d.name));
+  const resolveQuery = nameResolver(run.queries.map((q) => q.name));
+  const out = new Map<string, number[]>();
+  for (const entry of lists) {
+    const q = resolveQuery(entry.query);
+    if (typeof q === 'string') continue;
+    out.set(
+      run.queries[q].name,
+      entry.database.map((name) => {
+        const d = resolveDb(name);
+        if (typeof d === 'string') throw new CliError(`--reference-pairs ${path}, query ${entry.query}: ${d}`, 2);
+        return d;
+      }),
+    );
+  }
+  return out;
+}
+
+export async function evalVisloc(
+  values: Parameters<typeof vislocRunOptions>[0],
+  json: boolean,
+  referencePairs?: string,
+): Promise<number> {
   const options = vislocRunOptions(values, 'eval');
   const t0 = performance.now();
   const run = await runVisloc({
@@ -29,7 +80,27 @@ export async function evalVisloc(values: Parameters<typeof vislocRunOptions>[0],
   const retrievedGt = {
     medianRotDeg: median(proxies.map((p) => p.rotDeg)),
     medianDistM: median(proxies.map((p) => p.distM)),
+    meanRotDeg: mean(proxies.map((p) => p.rotDeg)),
+    meanDistM: mean(proxies.map((p) => p.distM)),
   };
+  // Recall of the images used against a reference list's first K (K = the number each query used).
+  let reference = null;
+  if (referencePairs !== undefined) {
+    const lists = await readReference(referencePairs, run);
+    const recalls = run.results.map((r) =>
+      retrievalRecall(
+        r.retrieved.map((d) => d.index),
+        lists.get(r.name) ?? [],
+      ),
+    );
+    const scored = recalls.filter((x): x is number => x !== null);
+    reference = {
+      file: referencePairs,
+      meanRecall: scored.length ? mean(scored) : Number.NaN,
+      queriesScored: scored.length,
+      queriesWithoutReference: recalls.length - scored.length,
+    };
+  }
   const k = options.pairs
     ? `pairs file${options.top ? ` top ${options.top}` : ''}`
     : options.retrieve
@@ -47,6 +118,7 @@ export async function evalVisloc(values: Parameters<typeof vislocRunOptions>[0],
       databaseImages: run.dbImages.length,
       ...summary,
       retrievedGt,
+      ...(reference ? { reference } : {}),
       perQuery: queryJson(run),
       seconds: (performance.now() - t0) / 1000,
     });
@@ -60,8 +132,12 @@ export async function evalVisloc(values: Parameters<typeof vislocRunOptions>[0],
       (th) => `within ${th[0]} m and ${th[1]} deg: ${(100 * summary.within[thresholdKey(th)]).toFixed(1)}%`,
     ),
     `degenerate (near-parallel rays, counted anyway): ${summary.degenerate}`,
-    `images used vs each query's GT (retrieval sanity): median ${retrievedGt.medianRotDeg.toFixed(1)} deg apart, ${retrievedGt.medianDistM.toFixed(3)} m apart`,
+    `images used vs each query's GT (retrieval sanity): median ${retrievedGt.medianRotDeg.toFixed(1)} deg apart, ${retrievedGt.medianDistM.toFixed(3)} m apart (mean ${retrievedGt.meanRotDeg.toFixed(1)} deg, ${retrievedGt.meanDistM.toFixed(3)} m)`,
   ];
+  if (reference)
+    lines.push(
+      `recall against ${reference.file} (its first K per query): ${(100 * reference.meanRecall).toFixed(1)}% over ${reference.queriesScored} queries${reference.queriesWithoutReference ? ` (${reference.queriesWithoutReference} without a reference list)` : ''}`,
+    );
   process.stdout.write(`${lines.join('\n')}\n`);
   return 0;
 }

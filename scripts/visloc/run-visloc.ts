@@ -71,7 +71,11 @@ export interface VislocRun {
 
 const message = (e: unknown): string => (e instanceof Error ? e.message : String(e));
 
-async function readDatabase(dir: string, options?: ReadDatabaseOptions): Promise<{ db: PosedDatabase; root: string }> {
+/** Reads --db (a folder), every problem as a one-line CliError. */
+export async function readDatabase(
+  dir: string,
+  options?: ReadDatabaseOptions,
+): Promise<{ db: PosedDatabase; root: string }> {
   let info;
   try {
     info = await stat(dir);

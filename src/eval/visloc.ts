@@ -3,7 +3,8 @@
  * eval_visloc.py): per query the centre error |c - c_gt| (data-set units: metres) and the rotation error
  * (degrees); per scene the medians and the share of queries within (distance, angle) thresholds.
  * Also the GT "view overlap proxy" of a retrieved database image: its rotation angle and centre distance to the
- * query, so a user can judge whether a retrieval is sensible.
+ * query, so a user can judge whether a retrieval is sensible, and the recall of a retrieval against a reference
+ * list (e.g. one made from GT poses).
  */
 import { norm3, sub3 } from '../geometry/mat3.ts';
 import { translationOf, type Mat4Rows } from '../geometry/mat4.ts';
@@ -61,4 +62,19 @@ export function summarizeVisloc(
 export function overlapProxy(dbCamToWorld: Mat4Rows, queryGtCamToWorld: Mat4Rows): { rotDeg: number; distM: number } {
   const e = poseError(dbCamToWorld, queryGtCamToWorld);
   return { rotDeg: e.r_deg, distM: e.t_m };
+}
+
+/**
+ * Share of a reference list's first `k` entries (default: as many as were retrieved) found among the retrieved
+ * ones; null when that part of the reference is empty. Entries are database indices.
+ */
+export function retrievalRecall(
+  retrieved: readonly number[],
+  reference: readonly number[],
+  k = retrieved.length,
+): number | null {
+  const expected = reference.slice(0, k);
+  if (expected.length === 0) return null;
+  const got = new Set(retrieved);
+  return expected.filter((i) => got.has(i)).length / expected.length;
 }
