@@ -14,7 +14,8 @@ res=${2:-224}
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 r3() { node bin/reloc3r.mjs "$@" 2>>"$tmp/log"; }
-maxerr='([.perQuery[].error.t_m] | max) as $t | ([.perQuery[].error.r_deg] | max) as $r | "\($t) m, \($r) deg"'
+maxerr='"\([.perQuery[].error.t_m] | max) \([.perQuery[].error.r_deg] | max)"'
+sci() { printf '%.1e m, %.1e deg' $(jq -r "$maxerr" "$1"); }
 mederr='"\(.median.t_m * 1000 | round / 1000) m, \(.median.r_deg * 100 | round / 100) deg"'
 gt='"\(.retrievedGt.meanRotDeg * 10 | round / 10) deg, \(.retrievedGt.meanDistM * 1000 | round / 1000) m"'
 echo "| set (N images) | K | pose list length | recall of built-in | random K-subset | GT rot / dist, pose list | GT rot / dist, built-in | oracle max error, pose list | oracle max error, built-in | model median error, pose list | model median error, built-in |"
@@ -34,6 +35,6 @@ for set in strecha_fountain_p11 tum_fr3_long_office middlebury_temple_sparse_rin
     len=$(awk '{c[$1]++} END {s = 0; for (q in c) s += c[q]; printf "%.2f", s / length(c)}' "$tmp/poses.txt")
     recall=$(jq -r '.reference.meanRecall * 1000 | round / 10' "$tmp/builtin.json")
     chance=$(awk -v k="$k" -v n="$n" 'BEGIN {x = k / (n - 1); printf "%.1f", 100 * (x > 1 ? 1 : x)}')
-    echo "| $set ($n) | $k | $len | $recall% | $chance% | $(jq -r "$gt" "$tmp/oracle-poses.json") | $(jq -r "$gt" "$tmp/builtin.json") | $(jq -r "$maxerr" "$tmp/oracle-poses.json") | $(jq -r "$maxerr" "$tmp/oracle-builtin.json") | $(jq -r "$mederr" "$tmp/model-poses.json") | $(jq -r "$mederr" "$tmp/builtin.json") |"
+    echo "| $set ($n) | $k | $len | $recall% | $chance% | $(jq -r "$gt" "$tmp/oracle-poses.json") | $(jq -r "$gt" "$tmp/builtin.json") | $(sci "$tmp/oracle-poses.json") | $(sci "$tmp/oracle-builtin.json") | $(jq -r "$mederr" "$tmp/model-poses.json") | $(jq -r "$mederr" "$tmp/builtin.json") |"
   done
 done
