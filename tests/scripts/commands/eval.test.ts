@@ -8,7 +8,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { describe, expect, it } from 'vitest';
 import { RELPOSE_CSV_HEADER } from '../../../src/eval/csv.ts';
-import { dataDir, repoRoot } from '../../support/paths.ts';
+import { dataDir, repoRoot, smallModelDir } from '../../support/paths.ts';
 import { expectOneLineError, runCli, type CliResult } from '../../support/run-cli.ts';
 
 /** In-process (the dispatcher's own main); the two process-level checks below spawn bin/reloc3r.mjs. */
@@ -96,6 +96,26 @@ describe('reloc3r eval --oracle', () => {
     ]);
     expect((out.auc as Record<string, number>)['5']).toBeGreaterThan(100 - 1e-3);
     expect(r.stderr).toMatch(/skipped pair 2 \(scene0708_01 0 30\)/);
+  });
+
+  it('--runtime web (onnxruntime-web WASM) scores the same per-pair errors as onnxruntime-node (1e-3 deg)', async () => {
+    const dir = mkdtempSync(join(tmpdir(), 'r3-eval-'));
+    const errors = async (runtime: string) => {
+      const csv = join(dir, `${runtime}.csv`);
+      const args = ['--data', join(dataDir, 'middlebury_temple_sparse_ring'), '--model', smallModelDir, '--res', '224'];
+      const out = jsonOf(await evalCli(...args, '--max-pairs', '3', '--runtime', runtime, '--csv', csv, '--json'));
+      const [header, ...rows] = readFileSync(csv, 'utf8').trim().split('\n');
+      const col = header.split(',').indexOf('rot_err_deg');
+      return { source: String(out.source), rot: rows.map((r) => Number(r.split(',')[col])) };
+    };
+    const node = await errors('node');
+    const web = await errors('web');
+    expect(node.source).toMatch(/onnxruntime-node\/cpu/);
+    expect(web.source).toMatch(/onnxruntime-web\/wasm/);
+    expect(web.rot).toHaveLength(3);
+    web.rot.forEach((e, i) =>
+      expect(Math.abs(e - node.rot[i]), JSON.stringify([node.rot, web.rot])).toBeLessThan(1e-3),
+    );
   });
 
   it('writes the CSV and the SVG plot, and a readable table without --json', async () => {
@@ -209,6 +229,17 @@ describe('reloc3r eval error paths: one clear stderr line, non-zero exit', () =>
       /no such checkpoint file or folder/,
     ],
     ['unknown option', ['--data', tum, '--oracle', '--frobnicate'], /Unknown option/],
+    [
+      'bad --runtime',
+      ['--data', tum, '--model', 'x', '--runtime', 'cuda'],
+      /--runtime must be node or web, got 'cuda'/,
+    ],
+    ['--runtime with the oracle', ['--data', tum, '--oracle', '--runtime', 'web'], /--runtime applies to --model/],
+    [
+      '--reference-pairs without --visloc',
+      ['--data', tum, '--oracle', '--reference-pairs', 'p.txt'],
+      /--reference-pairs applies to --visloc only/,
+    ],
   ])('%s', async (_name, args, message) => {
     const r = await evalCli(...args);
     expectOneLineError(r, /^reloc3r eval: /);
