@@ -104,12 +104,12 @@ export function chooseBackend(
 }
 
 /**
- * WASM threads for ORT: half the logical cores, at most 4 (ORT's own default), and only when SharedArrayBuffer
- * exists (cross-origin isolated). Half, not all: the page, the compositor and the 3D view need the other cores, and
- * ORT's spinning pool threads fight them. Measured on a 2-core Xeon in headless Chromium: 2 threads made a
- * Reloc3r-small 224 run 3.6 s against 0.93 s with 1 thread.
+ * WASM threads for ORT until a calibration (thread-choice.ts) has measured this machine: every logical core, at
+ * most 4, and only when SharedArrayBuffer exists (cross-origin isolated). Measured on a 2-core EPYC in headless
+ * Chromium (results/bench-2026-12-13.md), a full-size 224 pair took 9.29 s with 2 threads against 13.7 s with 1,
+ * so half the cores (ORT's own default) was wrong there; the calibration decides per machine.
  */
 export function wasmThreadCount(crossOriginIsolated: boolean, hardwareConcurrency: number | undefined): number {
   if (!crossOriginIsolated) return 1;
-  return Math.max(1, Math.min(4, Math.ceil((hardwareConcurrency || 1) / 2)));
+  return Math.max(1, Math.min(4, Math.floor(hardwareConcurrency || 1)));
 }

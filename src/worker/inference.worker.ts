@@ -69,9 +69,13 @@ function capabilities(): Promise<Capabilities> {
 }
 
 let runtimePromise: Promise<OrtRuntime> | null = null;
+let ortFacts: (() => { wasmThreads: number | null }) | null = null;
 /** ORT is imported lazily: its own chunk, which its pthread workers import without running this file. */
 function runtime(): Promise<OrtRuntime> {
-  runtimePromise ??= import('../model/runtime/ort-web.ts').then((m) => m.createOrtWebRuntime({ numThreads: threads }));
+  runtimePromise ??= import('../model/runtime/ort-web.ts').then((m) => {
+    ortFacts = m.ortWebFacts;
+    return m.createOrtWebRuntime({ numThreads: threads });
+  });
   return runtimePromise;
 }
 
@@ -225,6 +229,9 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       dtype,
       fallbackReason: reason,
       wasmThreads: threads,
+      ortWasmThreads: ortFacts?.().wasmThreads ?? null,
+      sharedArrayBuffer: typeof SharedArrayBuffer === 'function' && scope.crossOriginIsolated,
+      ...(req.why ? { why: req.why } : {}),
       fromCache: resolved.fromCache,
       origin: resolved.origin,
       weightsFormat: resolved.index.format,

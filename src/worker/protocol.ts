@@ -86,6 +86,15 @@ export interface LoadModelRequest {
   dtype: DtypePreference;
   /** WASM threads; only the first load of a worker sets them (ORT fixes them per worker). Default: backend-select.ts. */
   wasmThreads?: number;
+  /** Why the page asked for these threads and this precision (shown with the loaded model): echoed in `why`. */
+  why?: ChoiceReasons;
+}
+
+export interface ChoiceReasons {
+  /** e.g. "measured: 1 → 180 ms, 2 → 95 ms", "set in Settings", "rule: calibration still running". */
+  threads?: string;
+  /** e.g. "fp32 (reference) by default: ...", "set in Settings". */
+  dtype?: string;
 }
 
 export interface InspectImageRequest {
@@ -259,7 +268,17 @@ export interface LoadedModelInfo {
   dtype: DtypePreference;
   /** Why the backend/dtype differ from what was asked for ('auto' counts as asking for WebGPU), or null. */
   fallbackReason: string | null;
+  /** The WASM threads the worker asked ORT for. */
   wasmThreads: number;
+  /**
+   * What ORT itself reported after creating the sessions (ort.env.wasm.numThreads; it falls back to 1 without
+   * SharedArrayBuffer), or null if it said nothing. This is what ran.
+   */
+  ortWasmThreads?: number | null;
+  /** SharedArrayBuffer exists in the worker (cross-origin isolated), which ORT's threads need. */
+  sharedArrayBuffer?: boolean;
+  /** The page's reasons from the load request. */
+  why?: ChoiceReasons;
   /** Nothing was downloaded (catalog models only). */
   fromCache: boolean;
   /** Where the files came from (catalog) or the file names (local). */

@@ -123,11 +123,11 @@ describe('chooseBackend with int8 (q8) weights', () => {
 });
 
 describe('wasmThreadCount', () => {
-  it('half the cores up to 4, and 1 without cross-origin isolation', () => {
+  it('before a calibration: every core up to 4, and 1 without cross-origin isolation', () => {
     expect(wasmThreadCount(false, 16)).toBe(1);
-    expect(wasmThreadCount(true, 2)).toBe(1);
-    expect(wasmThreadCount(true, 4)).toBe(2);
-    expect(wasmThreadCount(true, 5)).toBe(3);
+    expect(wasmThreadCount(true, 1)).toBe(1);
+    expect(wasmThreadCount(true, 2)).toBe(2);
+    expect(wasmThreadCount(true, 3)).toBe(3);
     expect(wasmThreadCount(true, 32)).toBe(4);
     expect(wasmThreadCount(true, undefined)).toBe(1);
   });

@@ -28,6 +28,17 @@ function sessionOptions(
 
 let threadsFixed: number | undefined;
 
+/**
+ * What this ORT instance itself says: its version and, once a session exists, ort.env.wasm.numThreads (ORT resets
+ * it to 1 at start-up when WASM multi-threading is unsupported, e.g. without SharedArrayBuffer).
+ */
+export function ortWebFacts(): { version: string; wasmThreads: number | null } {
+  return {
+    version: ort.env.versions.web ?? 'unknown',
+    wasmThreads: threadsFixed === undefined ? null : (ort.env.wasm.numThreads ?? null),
+  };
+}
+
 export function createOrtWebRuntime(options: OrtWebOptions = {}): OrtRuntime {
   if (options.numThreads !== undefined) {
     if (threadsFixed !== undefined && threadsFixed !== options.numThreads) {
