@@ -29,9 +29,14 @@ export interface ThreadCalibration {
   measuredAt: string;
 }
 
-/** Cores, browser and ORT build: a calibration holds only for the same three. */
-export function calibrationKey(cores: number, userAgent: string, ortVersion: string): string {
-  return `${cores}|${ortVersion}|${userAgent}`;
+/** Cores, isolation (threads or not), browser and ORT build: a calibration holds only for the same four. */
+export function calibrationKey(
+  cores: number,
+  crossOriginIsolated: boolean,
+  userAgent: string,
+  ortVersion: string,
+): string {
+  return `${cores}|${crossOriginIsolated ? 'isolated' : 'not isolated'}|${ortVersion}|${userAgent}`;
 }
 
 /** 1, 2, 4, ... up to the logical cores (and MAX_CALIBRATED_THREADS); only 1 without cross-origin isolation. */

@@ -105,7 +105,10 @@ describe('pair app (local checkpoint file)', () => {
     expect(await p.getByTestId('fallback-reason').textContent()).toMatch(
       /WASM because the only WebGPU adapter is a software fallback \(.*swiftshader\)/,
     );
-    expect(await p.getByTestId('runtime-badge').textContent()).toBe('model.safetensors · WASM · fp32');
+    expect(await p.getByTestId('runtime-badge').textContent()).toBe('model.safetensors · WASM · 1 thread · fp32');
+    // the e2e profile sets fp32 and 1 thread (app-harness.ts E2E_SETTINGS): the card says so
+    expect(status).toContain('WASM · 1 thread (set in Settings), fp32');
+    expect(await p.getByTestId('precision-reason').textContent()).toBe('Precision: fp32: set in Settings');
   });
 
   it('runs the golden pair: both heads equal the CLI within 5e-3 (exported JSON), and the panel shows them', async () => {

@@ -1,9 +1,12 @@
 /**
  * The built app on a plain static host: served under a sub-path by a bare node:http file server that sets no
  * special headers. The service worker (public/sw.js) makes the page cross-origin isolated after its one reload,
- * so WASM gets SharedArrayBuffer and the thread count the app chooses (shown in Settings); a catalog model
- * (local Hugging Face stand-in) is downloaded and runs the golden pair; then, with the browser offline, a reload
- * still gives the app, the model loads from the weights cache and the pair runs again with the same result.
+ * so WASM gets SharedArrayBuffer. The app's own defaults (no e2e settings): the WASM thread calibration runs in
+ * the background, each candidate count in its own worker, and ORT honours every count; with 2 threads set in
+ * Settings (where the cores allow) a catalog model (local Hugging Face stand-in) is downloaded and runs the golden
+ * pair, and the worker reports from ORT itself that 2 threads ran on SharedArrayBuffer memory, which is the count
+ * the model card shows. Then, with the browser offline, a reload still gives the app, the stored calibration (not
+ * measured again), the model from the weights cache, the same threads and the same result.
  */
 import { createServer, type Server } from 'node:http';
 import { readFile, stat } from 'node:fs/promises';
@@ -80,6 +83,17 @@ async function waitReady(): Promise<string> {
   return (await page().getByTestId('model-status').textContent()) ?? '';
 }
 
+/** The model card's thread count and what the worker reported from ORT (data attributes of the card). */
+async function threadsThatRan(): Promise<{ shown: number; ort: number; sharedArrayBuffer: string }> {
+  const status = page().getByTestId('model-status');
+  const shown = /ready on WASM · (\d+) threads? \(/.exec((await status.textContent()) ?? '');
+  return {
+    shown: shown ? Number(shown[1]) : NaN,
+    ort: Number(await status.getAttribute('data-ort-threads')),
+    sharedArrayBuffer: (await status.getAttribute('data-shared-array-buffer')) ?? '',
+  };
+}
+
 async function runGoldenPair(): Promise<{ T_1from2: number[][]; T_2from1: number[][] }> {
   const p = page();
   await p.getByLabel('Image 1', { exact: true }).setInputFiles(goldenImages.view1);
@@ -106,7 +120,7 @@ beforeAll(async () => {
     build: { outDir, emptyOutDir: true },
   });
   [host, hf, cli] = await Promise.all([plainStaticServer(outDir), start(), cliPose(224)]);
-  session = await launch();
+  session = await launch({ settings: null });
 }, 600_000);
 
 afterAll(async () => {
@@ -148,11 +162,25 @@ describe('built app on a plain static host under a sub-path', () => {
     }));
     expect(caps).toMatchObject({ isolated: true, sab: true, controlled: true });
     await p.getByText('Settings', { exact: true }).click();
-    // wasmThreadCount: half the cores, 1..4 (1 on a 2-core machine)
-    const threads = Math.max(1, Math.min(4, Math.ceil(caps.cores / 2)));
     await expect
       .poll(() => p.getByTestId('capabilities').textContent())
-      .toContain(`WASM: ${threads} thread${threads === 1 ? '' : 's'}.`);
+      .toContain(
+        `WASM: ${caps.cores} logical core${caps.cores === 1 ? '' : 's'}, cross-origin isolated (threads possible).`,
+      );
+    // The calibration: 1, 2, 4, ... up to the cores, each timed in a throwaway worker of its own.
+    const calibration = p.getByTestId('calibration');
+    await expect.poll(() => calibration.textContent(), { timeout: 120_000 }).toContain('Measured on this device');
+    const stored = JSON.parse(
+      (await p.evaluate(() => localStorage.getItem('reloc3r.thread-calibration.v1'))) ?? 'null',
+    ) as { timings: { threads: number; ortThreads: number; fp32Ms: number; q8Ms: number }[]; costMs: number };
+    const candidates = caps.cores >= 2 ? [1, 2] : [1];
+    expect(stored.timings.slice(0, candidates.length).map((t) => [t.threads, t.ortThreads])).toEqual(
+      candidates.map((n) => [n, n]),
+    );
+    for (const t of stored.timings) expect(t.fp32Ms > 0 && t.q8Ms > 0).toBe(true);
+    expect(await calibration.textContent()).toContain(`The calibration took ${(stored.costMs / 1000).toFixed(1)} s`);
+    console.log(`thread calibration: ${JSON.stringify(stored)}`);
+    if (caps.cores >= 2) await p.getByLabel('WASM threads').selectOption('2');
     const url = p.getByLabel('Model server URL');
     await url.fill(hf.baseUrl);
     await url.press('Enter');
@@ -160,6 +188,9 @@ describe('built app on a plain static host under a sub-path', () => {
     await p.getByRole('radio', { name: /^Reloc3r-224/ }).check();
     await p.getByRole('button', { name: /^Download Reloc3r-224/ }).click();
     expect(await waitReady()).toContain('Reloc3r-224 ready on WASM');
+    const ran = await threadsThatRan();
+    const expected = caps.cores >= 2 ? 2 : 1;
+    expect(ran).toEqual({ shown: expected, ort: expected, sharedArrayBuffer: 'true' });
     const r = await runGoldenPair();
     expect(maxAbsDiff(r.T_1from2, cli.T_1from2)).toBeLessThanOrEqual(5e-3);
   }, 600_000);
@@ -174,6 +205,9 @@ describe('built app on a plain static host under a sub-path', () => {
       const status = await waitReady();
       expect(status).toContain('Reloc3r-224 ready on WASM');
       expect(status).toContain('from the cache');
+      expect(await p.getByTestId('calibration').textContent()).toContain('Measured on this device');
+      const expected = (await p.evaluate(() => navigator.hardwareConcurrency)) >= 2 ? 2 : 1;
+      expect(await threadsThatRan()).toEqual({ shown: expected, ort: expected, sharedArrayBuffer: 'true' });
       const r = await runGoldenPair();
       expect(maxAbsDiff(r.T_1from2, cli.T_1from2)).toBeLessThanOrEqual(5e-3);
       expect(maxAbsDiff(r.T_2from1, cli.T_2from1)).toBeLessThanOrEqual(5e-3);

@@ -93,11 +93,15 @@ describe('defaultWasmDtype', () => {
 });
 
 describe('calibrationKey', () => {
-  it('differs when the cores, the browser or the ORT build differ', () => {
-    const k = calibrationKey(2, 'Chrome/156', '1.31.1');
-    expect(
-      new Set([k, calibrationKey(4, 'Chrome/156', '1.31.1'), calibrationKey(2, 'Chrome/157', '1.31.1')]).size,
-    ).toBe(3);
-    expect(calibrationKey(2, 'Chrome/156', '1.32.0')).not.toBe(k);
+  it('differs when the cores, the isolation, the browser or the ORT build differ', () => {
+    const k = calibrationKey(2, true, 'Chrome/156', '1.31.1');
+    const others = [
+      calibrationKey(4, true, 'Chrome/156', '1.31.1'),
+      calibrationKey(2, false, 'Chrome/156', '1.31.1'),
+      calibrationKey(2, true, 'Chrome/157', '1.31.1'),
+      calibrationKey(2, true, 'Chrome/156', '1.32.0'),
+    ];
+    expect(new Set([k, ...others]).size).toBe(5);
+    expect(calibrationKey(2, true, 'Chrome/156', '1.31.1')).toBe(k);
   });
 });

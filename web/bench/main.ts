@@ -23,6 +23,7 @@ import {
 } from './runner.ts';
 import { TABLE_COLUMNS, tableRows } from './table.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
+import { appWasmThreads } from '../shell/calibration.ts';
 
 /** What a driver (npm run bench, through playwright) calls; handles stand for open StepSessions. */
 export interface BenchPageApi {
@@ -44,9 +45,19 @@ declare global {
   }
 }
 
-/** WASM threads the app itself uses (src/worker/backend-select.ts): half the cores, 1 without isolation. */
-function appWasmThreads(): number {
-  return crossOriginIsolated ? Math.max(1, Math.min(4, Math.ceil((navigator.hardwareConcurrency || 1) / 2))) : 1;
+/** WASM threads the app itself uses in fp32 on this device: its stored calibration's choice, else its rule. */
+function appThreads(): number {
+  let storage: Storage | null = null;
+  try {
+    storage = window.localStorage;
+  } catch {
+    /* storage blocked: the rule */
+  }
+  return appWasmThreads(storage, {
+    cores: navigator.hardwareConcurrency || 1,
+    crossOriginIsolated,
+    userAgent: navigator.userAgent,
+  });
 }
 
 export function benchConfigs(
@@ -151,7 +162,7 @@ async function start(root: HTMLElement): Promise<void> {
     { name: 'threads', 'aria-label': 'WASM threads' },
     ...[1, 2, 4, 8]
       .filter((n) => n === 1 || (crossOriginIsolated && n <= Math.max(2, navigator.hardwareConcurrency || 1)))
-      .map((n) => h('option', { value: String(n), selected: n === appWasmThreads() }, String(n))),
+      .map((n) => h('option', { value: String(n), selected: n === appThreads() }, String(n))),
   );
   const runsInput = h('input', {
     type: 'number',

@@ -12,4 +12,6 @@ export interface ShellActions {
   removeCached(model: string): void;
   refreshCache(): void;
   dismissMessage(id: number): void;
+  /** Measure the WASM thread counts again (Settings). */
+  rerunCalibration(): void;
 }

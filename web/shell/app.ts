@@ -15,6 +15,7 @@ import { createVideoMode } from '../video/controller.ts';
 import { videoModeView } from '../video/view.ts';
 import { InferenceClient } from '../../src/worker/client.ts';
 import type { WorkerEvent } from '../../src/worker/protocol.ts';
+import { createCalibration } from './calibration.ts';
 import { createShell } from './controller.ts';
 import { header } from './header.ts';
 import { messagesPanel } from './messages-panel.ts';
@@ -63,7 +64,29 @@ export function startApp(root: HTMLElement): void {
     },
   });
 
-  const shell = createShell({ store, client, storage });
+  const calibration = createCalibration({
+    store,
+    storage,
+    createWorker: () =>
+      new Worker(new URL('../../src/worker/calibration.worker.ts', import.meta.url), {
+        type: 'module',
+        name: 'reloc3r-calibration',
+      }),
+    message: (kind, topic, text) => shell.message(kind, topic, text),
+    platform: {
+      cores: navigator.hardwareConcurrency || 1,
+      crossOriginIsolated: window.crossOriginIsolated,
+      userAgent: navigator.userAgent,
+    },
+  });
+  const shell = createShell({
+    store,
+    client,
+    storage,
+    deviceMemoryGiB: (navigator as { deviceMemory?: number }).deviceMemory ?? null,
+    rerunCalibration: () => calibration.rerun(),
+  });
+  calibration.init();
   const modeDeps = { app: store, client, message: shell.message, clearTopic: shell.clearTopic };
   const pair = createPairMode({ ...modeDeps, updateSettings: shell.actions.updateSettings });
   const video = createVideoMode({

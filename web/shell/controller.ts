@@ -7,6 +7,7 @@ import { isModelId, type ModelId } from '../../src/weights/catalog.ts';
 import type { InferenceClient } from '../../src/worker/client.ts';
 import type { WorkerEvent } from '../../src/worker/protocol.ts';
 import type { ShellActions } from './actions.ts';
+import { loadChoice } from './run-choice.ts';
 import { saveSettings, type Settings, type StorageLike } from './settings.ts';
 import { withMessage, withoutTopic, type AppState, type MessageKind, type ModelLoading, type Store } from './state.ts';
 
@@ -17,6 +18,10 @@ export interface ShellDeps {
   storage: StorageLike | null;
   /** Asks the browser to keep the weights cache (default: navigator.storage.persist). */
   persistStorage?: () => void;
+  /** navigator.deviceMemory (GiB), where the browser reports it: an input of the default precision on WASM. */
+  deviceMemoryGiB?: number | null;
+  /** Runs the WASM thread calibration again (calibration.ts). */
+  rerunCalibration?: () => void;
 }
 
 export interface ShellController {
@@ -48,14 +53,36 @@ export function createShell(deps: ShellDeps): ShellController {
     }));
   }
 
+  /** Precision, WASM threads and why, from the settings and the calibration (run-choice.ts). */
+  const choice = () => {
+    const s = store.get();
+    const c = loadChoice({
+      settings: s.settings,
+      capabilities: s.capabilities,
+      calibration: s.calibration.result,
+      calibrating: s.calibration.running !== null,
+      deviceMemoryGiB: deps.deviceMemoryGiB ?? null,
+    });
+    return { dtype: c.dtype, wasmThreads: c.wasmThreads, why: c.why };
+  };
+
   const actions: ShellActions = {
     updateSettings(patch) {
       const before = store.get().settings;
       const settings = { ...before, ...patch };
       set({ settings });
       saveSettings(storage, settings);
-      const changed = (k: 'backend' | 'dtype'): boolean => patch[k] !== undefined && patch[k] !== before[k];
-      if (store.get().model.loaded && (changed('backend') || changed('dtype'))) {
+      const changed = (k: 'backend' | 'dtype' | 'wasmThreads'): boolean =>
+        patch[k] !== undefined && patch[k] !== before[k];
+      const loaded = store.get().model.loaded;
+      if (loaded && changed('wasmThreads')) {
+        const ran = loaded.ortWasmThreads ?? loaded.wasmThreads;
+        message(
+          'info',
+          'settings',
+          `ONNX Runtime fixes its WASM threads once it has started (${ran} now): the new thread setting applies after reloading the page.`,
+        );
+      } else if (loaded && (changed('backend') || changed('dtype'))) {
         message('info', 'settings', 'Backend and precision apply the next time a model is loaded (press Reload).');
       }
     },
@@ -66,7 +93,7 @@ export function createShell(deps: ShellDeps): ShellController {
         type: 'load-model',
         source: { kind: 'catalog', model, server: s.settings.server },
         backend: s.settings.backend,
-        dtype: s.settings.dtype,
+        ...choice(),
       });
       startLoad({ requestId, label: model, stageText: `Preparing ${model}…` }, {});
       (deps.persistStorage ?? persistBrowserStorage)();
@@ -78,7 +105,7 @@ export function createShell(deps: ShellDeps): ShellController {
         type: 'load-model',
         source: { kind: 'files', files },
         backend: s.settings.backend,
-        dtype: s.settings.dtype,
+        ...choice(),
       });
       const settings: Settings = { ...s.settings, modelChoice: 'local' };
       saveSettings(storage, settings);
@@ -99,6 +126,9 @@ export function createShell(deps: ShellDeps): ShellController {
     },
     dismissMessage(id) {
       set((s) => ({ messages: s.messages.filter((m) => m.id !== id) }));
+    },
+    rerunCalibration() {
+      deps.rerunCalibration?.();
     },
   };
 

@@ -18,7 +18,9 @@ export function header(store: Store<AppState>): HTMLElement {
   const render = (s: AppState): void => {
     const L = s.model.loaded;
     if (L) {
-      setText(badge, `${L.label} · ${L.backend === 'webgpu' ? 'WebGPU' : 'WASM'} · ${L.dtype}`);
+      const threads = L.ortWasmThreads ?? L.wasmThreads;
+      const wasm = `WASM · ${threads} thread${threads === 1 ? '' : 's'}`;
+      setText(badge, `${L.label} · ${L.backend === 'webgpu' ? 'WebGPU' : wasm} · ${L.dtype}`);
       badge.className = 'badge-runtime ok';
       badge.title = L.fallbackReason ?? '';
     } else {

@@ -10,7 +10,10 @@ import { formatBytes, formatEta, formatSpeed } from '../ui/format.ts';
 import { normalizeServerUrl, type ModelChoice } from './settings.ts';
 import type { AppState, Store } from './state.ts';
 import { chooseBackend } from '../../src/worker/backend-select.ts';
-import type { BackendPreference, DtypePreference } from '../../src/worker/protocol.ts';
+import type { BackendPreference } from '../../src/worker/protocol.ts';
+import { loadChoice } from './run-choice.ts';
+import type { DtypeSetting } from './settings.ts';
+import { threadsPanel } from './threads-panel.ts';
 import { h, setChildren, setText, show, uniqueId } from '../ui/dom.ts';
 
 const CHOICE_LABELS: Record<ModelChoice, string> = {
@@ -137,8 +140,9 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
   const dtypeSelect = h(
     'select',
     {
-      onchange: () => actions.updateSettings({ dtype: dtypeSelect.value as DtypePreference }),
+      onchange: () => actions.updateSettings({ dtype: dtypeSelect.value as DtypeSetting }),
     },
+    h('option', { value: 'auto' }, 'Auto (by measurement)'),
     h('option', { value: 'fp32' }, 'fp32 (reference)'),
     h('option', { value: 'fp16' }, 'fp16 (needs shader-f16)'),
     h('option', { value: 'q8' }, 'int8 (faster, smaller, approximate; WASM)'),
@@ -160,6 +164,7 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
       h('div', { class: 'field' }, h('label', { for: dtypeId }, 'Precision'), dtypeSelect),
     ),
     fp16Hint,
+    threadsPanel(store, actions),
     capsText,
   );
 
@@ -189,7 +194,7 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
     backendSelect.value = st.backend;
     dtypeSelect.value = st.dtype;
     const fp16Possible = !!capabilities?.webgpu.shaderF16;
-    (dtypeSelect.options[1] as HTMLOptionElement).disabled = !fp16Possible && st.dtype !== 'fp16';
+    (dtypeSelect.options[2] as HTMLOptionElement).disabled = !fp16Possible && st.dtype !== 'fp16';
 
     const choice = st.modelChoice;
     const catalog = isModelId(choice) ? (choice as ModelId) : null;
@@ -197,7 +202,15 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
     const entry = catalog ? cache?.entries.find((e) => e.model === catalog) : undefined;
     // fp16 (WebGPU with shader-f16 only) / q8 (WASM only) load the copy `<model>-fp16` / `<model>-q8`, made once
     // from the fp32 file.
-    const loadDtype = capabilities ? chooseBackend(capabilities.webgpu, st.backend, st.dtype).dtype : 'fp32';
+    const run = loadChoice({
+      settings: st,
+      capabilities,
+      calibration: s.calibration.result,
+      calibrating: s.calibration.running !== null,
+      deviceMemoryGiB: (navigator as { deviceMemory?: number }).deviceMemory ?? null,
+    });
+    const wanted = run.dtype;
+    const loadDtype = capabilities ? chooseBackend(capabilities.webgpu, st.backend, wanted).dtype : 'fp32';
     const fp16Load = loadDtype === 'fp16';
     const copy =
       catalog && loadDtype !== 'fp32' ? cache?.entries.find((e) => e.model === copyId(catalog, loadDtype)) : undefined;
@@ -217,23 +230,27 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
       );
     }
     show(fp16Hint, st.dtype !== 'fp32');
+    const auto = st.dtype === 'auto' ? `Auto: ${run.why.dtype}. ` : '';
     setText(
       fp16Hint,
-      st.dtype === 'q8'
-        ? choice === 'local'
-          ? 'int8 with a local file uses the file as it is (an int8 file made by the reloc3r CLI runs in int8).'
-          : loadDtype === 'q8'
-            ? copy?.complete
-              ? `int8 loads the cached copy ${copy.model}: the Linear layers of the encoder and decoder blocks run with int8 weights (pose deviates slightly from fp32; "Compare with fp32" shows by how much).`
-              : 'int8 converts the model once into an int8 copy in the weights cache (about a quarter of the size), then loads that.'
-            : 'int8 runs on the WASM backend only; this load will use fp32.'
-        : choice === 'local'
-          ? "fp16 with a local file uses the file's own weights: an fp32 file is cast to fp16 when the model loads (more memory). Open an fp16 file (reloc3r convert-fp16) for half the size."
-          : fp16Load
-            ? copy?.complete
-              ? `fp16 loads the cached half-size copy ${copy.model}.`
-              : 'fp16 converts the model once into a half-size copy in the weights cache, then loads that.'
-            : 'fp16 needs WebGPU with shader-f16; this load will use fp32.',
+      st.dtype === 'auto' && wanted === 'fp32'
+        ? auto
+        : auto +
+            (wanted === 'q8'
+              ? choice === 'local'
+                ? 'int8 with a local file uses the file as it is (an int8 file made by the reloc3r CLI runs in int8).'
+                : loadDtype === 'q8'
+                  ? copy?.complete
+                    ? `int8 loads the cached copy ${copy.model}: the Linear layers of the encoder and decoder blocks run with int8 weights (pose deviates slightly from fp32; "Compare with fp32" shows by how much).`
+                    : 'int8 converts the model once into an int8 copy in the weights cache (about a quarter of the size), then loads that.'
+                  : 'int8 runs on the WASM backend only; this load will use fp32.'
+              : choice === 'local'
+                ? "fp16 with a local file uses the file's own weights: an fp32 file is cast to fp16 when the model loads (more memory). Open an fp16 file (reloc3r convert-fp16) for half the size."
+                : fp16Load
+                  ? copy?.complete
+                    ? `fp16 loads the cached half-size copy ${copy.model}.`
+                    : 'fp16 converts the model once into a half-size copy in the weights cache, then loads that.'
+                  : 'fp16 needs WebGPU with shader-f16; this load will use fp32.'),
     );
     loadButton.disabled = loading !== null;
     fileLabel.classList.toggle('disabled', loading !== null);
@@ -272,9 +289,14 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
     }
 
     const L = model.loaded;
+    loadedText.dataset.ortThreads = String(L?.ortWasmThreads ?? '');
+    loadedText.dataset.sharedArrayBuffer = String(L?.sharedArrayBuffer ?? '');
     if (L) {
+      // What ran, as ORT itself reported it (the worker's request when ORT said nothing).
+      const threads = L.ortWasmThreads ?? L.wasmThreads;
+      const threadsWhy = L.why?.threads ? ` (${L.why.threads})` : '';
       const backend =
-        L.backend === 'webgpu' ? 'WebGPU' : `WASM (${L.wasmThreads} thread${L.wasmThreads === 1 ? '' : 's'})`;
+        L.backend === 'webgpu' ? 'WebGPU' : `WASM · ${threads} thread${threads === 1 ? '' : 's'}${threadsWhy}`;
       const whence =
         L.source === 'catalog'
           ? L.fromCache
@@ -290,6 +312,9 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
           h('strong', {}, L.label),
           ` ready on ${backend}, ${L.dtype} · ${whence} · ${formatBytes(L.weightsBytes)} ${L.weightsFormat}${L.fp16Copy ? ` (fp16 copy ${L.fp16Copy})` : ''}${L.q8Copy ? ` (int8 copy ${L.q8Copy})` : ''}`,
         ),
+        L.why?.dtype
+          ? h('div', { class: 'hint', 'data-testid': 'precision-reason' }, `Precision: ${L.why.dtype}`)
+          : null,
         L.fallbackReason
           ? h('div', { class: 'hint', 'data-testid': 'fallback-reason' }, `Why: ${L.fallbackReason}`)
           : null,
@@ -309,7 +334,7 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
         : `WebGPU: ${w.reason}`;
       setText(
         capsText,
-        `${gpu}. WASM: ${capabilities.wasmThreads} thread${capabilities.wasmThreads === 1 ? '' : 's'}${capabilities.crossOriginIsolated ? '' : ' (page not cross-origin isolated)'}.`,
+        `${gpu}. WASM: ${capabilities.hardwareConcurrency} logical core${capabilities.hardwareConcurrency === 1 ? '' : 's'}, ${capabilities.crossOriginIsolated ? 'cross-origin isolated (threads possible)' : 'page not cross-origin isolated (1 thread)'}.`,
       );
     }
 

@@ -1,18 +1,25 @@
 /**
- * User settings that survive reloads (localStorage): model choice, model server, resolution, backend and dtype
- * preferences, frustum scale. Anything unreadable falls back to the defaults, field by field.
+ * User settings that survive reloads (localStorage): model choice, model server, resolution, backend, precision
+ * and WASM thread preferences, frustum scale. Anything unreadable falls back to the defaults, field by field.
+ * Precision and threads default to 'auto': decided by measurement (run-choice.ts).
  */
 import { DEFAULT_HF_ENDPOINT, isModelId, type ModelId } from '../../src/weights/catalog.ts';
 import type { BackendPreference, DtypePreference, ModelServer, Resolution } from '../../src/worker/protocol.ts';
 
 export type ModelChoice = ModelId | 'local';
+/** A precision, or 'auto': fp32 on WebGPU, on WASM by measurement (src/worker/thread-choice.ts defaultWasmDtype). */
+export type DtypeSetting = DtypePreference | 'auto';
+/** A WASM thread count, or 'auto': the calibration's choice (the rule until it has run). */
+export type ThreadsSetting = 'auto' | number;
+export const MAX_THREADS_SETTING = 16;
 
 export interface Settings {
   modelChoice: ModelChoice;
   server: ModelServer;
   resolution: Resolution;
   backend: BackendPreference;
-  dtype: DtypePreference;
+  dtype: DtypeSetting;
+  wasmThreads: ThreadsSetting;
   frustumScale: number;
 }
 
@@ -21,7 +28,8 @@ export const DEFAULT_SETTINGS: Readonly<Settings> = Object.freeze({
   server: Object.freeze({ kind: 'hub', url: DEFAULT_HF_ENDPOINT }) as ModelServer,
   resolution: 224,
   backend: 'auto',
-  dtype: 'fp32',
+  dtype: 'auto',
+  wasmThreads: 'auto',
   frustumScale: 0.3,
 });
 
@@ -38,7 +46,9 @@ function pick<T>(value: unknown, ok: (v: unknown) => v is T, fallback: T): T {
 
 const isResolution = (v: unknown): v is Resolution => v === 224 || v === 512;
 const isBackend = (v: unknown): v is BackendPreference => v === 'auto' || v === 'webgpu' || v === 'wasm';
-const isDtype = (v: unknown): v is DtypePreference => v === 'fp32' || v === 'fp16' || v === 'q8';
+const isDtype = (v: unknown): v is DtypeSetting => v === 'auto' || v === 'fp32' || v === 'fp16' || v === 'q8';
+const isThreads = (v: unknown): v is ThreadsSetting =>
+  v === 'auto' || (Number.isInteger(v) && (v as number) >= 1 && (v as number) <= MAX_THREADS_SETTING);
 const isChoice = (v: unknown): v is ModelChoice => v === 'local' || (typeof v === 'string' && isModelId(v));
 const isScale = (v: unknown): v is number => typeof v === 'number' && Number.isFinite(v) && v >= 0.02 && v <= 2;
 
@@ -71,6 +81,7 @@ export function parseSettings(text: string | null): Settings {
     resolution: pick(raw.resolution, isResolution, d.resolution),
     backend: pick(raw.backend, isBackend, d.backend),
     dtype: pick(raw.dtype, isDtype, d.dtype),
+    wasmThreads: pick(raw.wasmThreads, isThreads, d.wasmThreads),
     frustumScale: pick(raw.frustumScale, isScale, d.frustumScale),
   };
 }

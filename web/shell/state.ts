@@ -5,6 +5,8 @@
  * the network.
  */
 import type { Settings } from './settings.ts';
+import type { CalibrationProgress } from '../../src/worker/thread-calibration.ts';
+import type { ThreadCalibration } from '../../src/worker/thread-choice.ts';
 import type {
   Capabilities,
   CacheEntryInfo,
@@ -46,12 +48,20 @@ export interface CacheState {
   quota: number | null;
 }
 
+/** The WASM thread calibration: the stored or last result, and a run in progress (or the last failure). */
+export interface CalibrationState {
+  result: ThreadCalibration | null;
+  running: CalibrationProgress | null;
+  error: string | null;
+}
+
 export interface AppState {
   capabilities: Capabilities | null;
   settings: Settings;
   model: ModelState;
   messages: AppMessage[];
   cache: CacheState | null;
+  calibration: CalibrationState;
 }
 
 export type Listener<S> = (state: S, previous: S) => void;
@@ -87,6 +97,7 @@ export function initialState(settings: Settings): AppState {
     model: { loaded: null, loading: null },
     messages: [],
     cache: null,
+    calibration: { result: null, running: null, error: null },
   };
 }
 

@@ -50,8 +50,20 @@ export interface Session {
   close(): Promise<void>;
 }
 
-/** Launches Chromium with a fresh profile (persists across page reloads within this session). */
-export async function launch(options: { viewport?: { width: number; height: number } } = {}): Promise<Session> {
+/**
+ * Settings every e2e profile starts with (unless a test passes its own): fp32, because the app's results are
+ * compared with the CLI's fp32 and the default precision on WASM is decided by measurement (it may be int8 on
+ * another machine); 1 WASM thread, so no background thread calibration competes with the test for the cores.
+ */
+export const E2E_SETTINGS: Readonly<Record<string, unknown>> = Object.freeze({ dtype: 'fp32', wasmThreads: 1 });
+
+/**
+ * Launches Chromium with a fresh profile (persists across page reloads within this session). `settings` seed the
+ * app's stored settings before its first load (null: the app's own defaults).
+ */
+export async function launch(
+  options: { viewport?: { width: number; height: number }; settings?: Readonly<Record<string, unknown>> | null } = {},
+): Promise<Session> {
   const userDataDir = mkdtempSync(join(tmpdir(), 'reloc3r-e2e-profile-'));
   const context = await chromium.launchPersistentContext(userDataDir, {
     executablePath: CHROMIUM_EXECUTABLE,
@@ -64,6 +76,16 @@ export async function launch(options: { viewport?: { width: number; height: numb
   const consoleErrors: string[] = [];
   const onRequest = (r: Request) => requests.push(r.url());
   context.on('request', onRequest);
+  const settings = options.settings === undefined ? E2E_SETTINGS : options.settings;
+  if (settings)
+    await context.addInitScript((seed) => {
+      // Only into a profile that has none yet: what the app saves later survives reloads.
+      try {
+        if (!localStorage.getItem('reloc3r.settings.v1')) localStorage.setItem('reloc3r.settings.v1', seed);
+      } catch {
+        /* about:blank and the like have no storage */
+      }
+    }, JSON.stringify(settings));
   const page = context.pages()[0] ?? (await context.newPage());
   page.on('console', (m) => {
     if (m.type() === 'error') consoleErrors.push(m.text());

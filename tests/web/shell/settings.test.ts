@@ -40,6 +40,7 @@ describe('settings', () => {
         resolution: 300,
         backend: 'cuda',
         dtype: 'fp8',
+        wasmThreads: 0,
         frustumScale: -1,
         server: { kind: 'x', url: 'ftp://x' },
       }),
@@ -50,6 +51,16 @@ describe('settings', () => {
       dtype: 'fp16',
       modelChoice: 'local',
     });
+  });
+
+  it('precision and WASM threads default to auto (by measurement) and keep a manual choice', () => {
+    expect(DEFAULT_SETTINGS).toMatchObject({ dtype: 'auto', wasmThreads: 'auto' });
+    expect(parseSettings(JSON.stringify({ dtype: 'fp32', wasmThreads: 2 }))).toMatchObject({
+      dtype: 'fp32',
+      wasmThreads: 2,
+    });
+    for (const bad of [0, 1.5, 17, '2', null])
+      expect(parseSettings(JSON.stringify({ wasmThreads: bad })).wasmThreads).toBe('auto');
   });
 
   it('accepts only http(s) server URLs, without trailing slashes', () => {

@@ -18,7 +18,7 @@ describe('app state store', () => {
     expect(store.get()).toEqual({ n: 9, label: 'a' });
   });
 
-  it('the shared state starts with no model, no messages, and the given settings', () => {
+  it('the shared state starts with no model, no messages, no calibration, and the given settings', () => {
     const s = initialState(DEFAULT_SETTINGS);
     expect(s).toEqual({
       capabilities: null,
@@ -26,6 +26,7 @@ describe('app state store', () => {
       model: { loaded: null, loading: null },
       messages: [],
       cache: null,
+      calibration: { result: null, running: null, error: null },
     });
   });
 

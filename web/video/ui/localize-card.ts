@@ -213,7 +213,7 @@ export function localizeCard(store: Store<VideoModeState>, app: Store<AppState>,
     setText(
       runtime,
       L
-        ? `Runs ${L.label} on ${L.backend === 'webgpu' ? 'WebGPU' : `WASM (${L.wasmThreads} thread${L.wasmThreads === 1 ? '' : 's'})`}, ${L.dtype}, ${a.settings.resolution} mode`
+        ? `Runs ${L.label} on ${L.backend === 'webgpu' ? 'WebGPU' : `WASM (${L.ortWasmThreads ?? L.wasmThreads} thread${(L.ortWasmThreads ?? L.wasmThreads) === 1 ? '' : 's'})`}, ${L.dtype}, ${a.settings.resolution} mode`
         : '',
     );
     setText(
