@@ -87,7 +87,7 @@ export async function runThreadCalibration(o: RunCalibrationOptions): Promise<Th
     if (o.signal?.aborted) throw new CalibrationError('calibration cancelled');
     const status = (message: string): void => o.onProgress?.({ done: timings.length, total, message, timings });
     status(`${threads} thread${threads === 1 ? '' : 's'}: starting a worker…`);
-    const req: CalibrationRequest = { type: 'calibrate', threads, warmup: o.warmup ?? 1, runs: o.runs ?? 5 };
+    const req: CalibrationRequest = { type: 'calibrate', threads, warmup: o.warmup ?? 1, runs: o.runs ?? 3 };
     timings.push(await measureOne(o.createWorker, req, status, o.signal));
   }
   o.onProgress?.({ done: total, total, message: 'calibration done', timings });

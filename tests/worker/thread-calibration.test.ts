@@ -64,7 +64,7 @@ describe('runThreadCalibration', () => {
       now: () => (clock += 500),
     });
     expect(f.workers.map((w) => w.received)).toEqual(
-      [1, 2, 4].map((threads) => [{ type: 'calibrate', threads, warmup: 1, runs: 5 }]),
+      [1, 2, 4].map((threads) => [{ type: 'calibrate', threads, warmup: 1, runs: 3 }]),
     );
     expect(f.workers.every((w) => w.terminated)).toBe(true);
     expect(result.timings.map((t) => [t.threads, t.fp32Ms])).toEqual([

@@ -63,7 +63,7 @@ export function threadsPanel(store: Store<AppState>, actions: ShellActions): HTM
       const gain = best !== null ? q8SpeedUp(result.timings, best) : null;
       setText(
         status,
-        `Measured on this device (one ViT-L block's Linear layers, 196 tokens, median of 5): fastest ${best === null ? '–' : plural(best)} in fp32, ${q8Best === null ? '–' : plural(q8Best)} in int8${gain === null ? '' : `; int8 ${gain.toFixed(1)}x faster than fp32`}. The calibration took ${(result.costMs / 1000).toFixed(1)} s${result.measuredAt ? ` (${result.measuredAt.slice(0, 10)})` : ''}.`,
+        `Measured on this device (one ViT-L block's Linear layers, 196 tokens, median of 3): fastest ${best === null ? '–' : plural(best)} in fp32, ${q8Best === null ? '–' : plural(q8Best)} in int8${gain === null ? '' : `; int8 ${gain.toFixed(1)}x faster than fp32`}. The calibration took ${(result.costMs / 1000).toFixed(1)} s${result.measuredAt ? ` (${result.measuredAt.slice(0, 10)})` : ''}.`,
       );
     } else {
       setText(
