@@ -79,6 +79,15 @@ function runtime(): Promise<OrtRuntime> {
   return runtimePromise;
 }
 
+/** Why `threads` (from the page), shown with the loaded model. */
+let threadsWhy: string | undefined;
+/** Sets the threads ORT will start with; no effect once it has started (it fixes them per instance). */
+function setThreads(n: number, why: string | undefined): void {
+  if (runtimePromise !== null) return;
+  threads = scope.crossOriginIsolated ? Math.max(1, Math.floor(n)) : 1;
+  threadsWhy = why;
+}
+
 let cachePromise: Promise<BrowserWeightsCache> | null = null;
 function cache(): Promise<BrowserWeightsCache> {
   cachePromise ??= openBrowserWeightsCache().catch((e: unknown) => {
@@ -134,8 +143,7 @@ async function createModel(
 
 async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<LoadedModelInfo> {
   // ORT fixes its WASM threads when it is first imported; > 1 needs cross-origin isolation.
-  if (req.wasmThreads !== undefined && runtimePromise === null)
-    threads = scope.crossOriginIsolated ? Math.max(1, Math.floor(req.wasmThreads)) : 1;
+  if (req.wasmThreads !== undefined) setThreads(req.wasmThreads, req.why?.threads);
   const caps = await capabilities();
   const choice = chooseBackend(caps.webgpu, req.backend, req.dtype);
   const id = req.requestId;
@@ -231,7 +239,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       wasmThreads: threads,
       ortWasmThreads: ortFacts?.().wasmThreads ?? null,
       sharedArrayBuffer: typeof SharedArrayBuffer === 'function' && scope.crossOriginIsolated,
-      ...(req.why ? { why: req.why } : {}),
+      ...(req.why ? { why: { ...req.why, ...(threadsWhy ? { threads: threadsWhy } : {}) } } : {}),
       fromCache: resolved.fromCache,
       origin: resolved.origin,
       weightsFormat: resolved.index.format,
@@ -579,6 +587,9 @@ async function handle(req: WorkerRequest): Promise<void> {
       return;
     case 'cancel':
       queue.cancel(req.requestId);
+      return;
+    case 'wasm-threads':
+      setThreads(req.threads, req.why);
       return;
     case 'inspect-image': {
       try {

@@ -9,6 +9,7 @@
  *   cross-attention  the decoder's cross-attention maps of the last pair run (its kept encoder outputs, the probe
  *                  graph only) -> `cross-attention` (q1/q2 transferred) or `error`
  *   cancel         a queued job is dropped, a running one stops at its next checkpoint; either way `cancelled`
+ *   wasm-threads   the thread count for ORT, if it has not started yet (no answer)
  *   cache-info     what the weights cache holds -> `cache`
  *   cache-remove   delete one model from the cache -> `cache`
  *   localize       a frame sequence against two keyframes (src/pipeline/localize.ts) -> `localized-frame` per frame as
@@ -95,6 +96,17 @@ export interface ChoiceReasons {
   threads?: string;
   /** e.g. "fp32 (reference) by default: ...", "set in Settings". */
   dtype?: string;
+}
+
+/**
+ * The WASM threads for this worker's ORT, with the reason, when they are known only after a load was sent (the
+ * calibration ended while the model downloads). Applied only while ORT has not started; no answer.
+ */
+export interface WasmThreadsRequest {
+  type: 'wasm-threads';
+  requestId: number;
+  threads: number;
+  why: string;
 }
 
 export interface InspectImageRequest {
@@ -217,6 +229,7 @@ export type WorkerRequest =
   | FrameDataMessage
   | FrameErrorMessage
   | { type: 'cancel'; requestId: number }
+  | WasmThreadsRequest
   | { type: 'cache-info'; requestId: number }
   | { type: 'cache-remove'; requestId: number; model: string };
 

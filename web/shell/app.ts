@@ -73,6 +73,7 @@ export function startApp(root: HTMLElement): void {
         name: 'reloc3r-calibration',
       }),
     message: (kind, topic, text) => shell.message(kind, topic, text),
+    onCalibrated: () => shell.onCalibrated(),
     platform: {
       cores: navigator.hardwareConcurrency || 1,
       crossOriginIsolated: window.crossOriginIsolated,

@@ -21,6 +21,8 @@ export interface CalibrationDeps {
   storage: CalibrationStorage | null;
   createWorker: () => Worker;
   message(kind: MessageKind, topic: string, text: string): void;
+  /** Called when a calibration has ended and its result is in the store. */
+  onCalibrated?: () => void;
   /** The page's own view: cores, isolation, browser. */
   platform: { cores: number; crossOriginIsolated: boolean; userAgent: string };
 }
@@ -67,6 +69,7 @@ export function createCalibration(deps: CalibrationDeps): CalibrationController 
       });
       saveCalibration(deps.storage, result);
       setCalibration({ result, running: null });
+      deps.onCalibrated?.();
       const s = store.get();
       const loaded = s.model.loaded;
       const best = chooseThreads(result.timings, loaded?.dtype === 'q8' ? 'q8' : 'fp32');

@@ -32,6 +32,8 @@ export interface ShellController {
   handleEvent(event: WorkerEvent): void;
   /** The worker died (and was restarted without a model). */
   onWorkerCrash(text: string): void;
+  /** A calibration ended: with threads on 'auto', the worker gets the measured count if its ORT has not started. */
+  onCalibrated(): void;
 }
 
 const persistBrowserStorage = (): void => void navigator.storage?.persist?.().catch(() => false);
@@ -226,6 +228,11 @@ export function createShell(deps: ShellDeps): ShellController {
     message,
     clearTopic,
     handleEvent,
+    onCalibrated() {
+      if (store.get().settings.wasmThreads !== 'auto') return;
+      const c = choice();
+      client.send({ type: 'wasm-threads', threads: c.wasmThreads, why: c.why.threads });
+    },
     onWorkerCrash(text) {
       set((s) => ({
         model: { loaded: null, loading: null },

@@ -152,4 +152,50 @@ describe('shell controller', () => {
       'the inference worker failed: out of memory. It was restarted: load the model again.',
     ]);
   });
+
+  it('a load asks for the measured threads and says why; a calibration that ends later updates a worker not yet started', () => {
+    const t = setup();
+    const capabilities = {
+      webgpu: {
+        available: false,
+        reason: 'none',
+        hasAdapter: false,
+        isFallbackAdapter: false,
+        shaderF16: false,
+        adapterName: null,
+      },
+      crossOriginIsolated: true,
+      wasmThreads: 2,
+      hardwareConcurrency: 2,
+    };
+    t.shell.handleEvent({ type: 'ready', capabilities });
+    t.shell.actions.loadCatalogModel('Reloc3r-224');
+    expect(t.sent[1]).toMatchObject({
+      type: 'load-model',
+      dtype: 'fp32',
+      wasmThreads: 2,
+      why: { threads: 'rule (every core up to 4): not calibrated' },
+    });
+    t.store.set({
+      calibration: {
+        result: {
+          key: 'k',
+          timings: [
+            { threads: 1, fp32Ms: 100, q8Ms: 50, ortThreads: 1 },
+            { threads: 2, fp32Ms: 130, q8Ms: 70, ortThreads: 2 },
+          ],
+          costMs: 1,
+          measuredAt: '',
+        },
+        running: null,
+        error: null,
+      },
+    });
+    t.shell.onCalibrated();
+    expect(t.sent.at(-1)).toMatchObject({ type: 'wasm-threads', threads: 1, why: 'measured: 1 → 100 ms, 2 → 130 ms' });
+    const count = t.sent.length;
+    t.shell.actions.updateSettings({ wasmThreads: 2 });
+    t.shell.onCalibrated(); // a fixed count in Settings: nothing to update
+    expect(t.sent).toHaveLength(count);
+  });
 });
