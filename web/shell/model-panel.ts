@@ -142,7 +142,7 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
     {
       onchange: () => actions.updateSettings({ dtype: dtypeSelect.value as DtypeSetting }),
     },
-    h('option', { value: 'auto' }, 'Auto (by measurement)'),
+    h('option', { value: 'auto' }, 'Auto (measured)'),
     h('option', { value: 'fp32' }, 'fp32 (reference)'),
     h('option', { value: 'fp16' }, 'fp16 (needs shader-f16)'),
     h('option', { value: 'q8' }, 'int8 (faster, smaller, approximate; WASM)'),

@@ -75,7 +75,14 @@ export function threadsPanel(store: Store<AppState>, actions: ShellActions): HTM
     show(table, rows.length > 0);
     setChildren(
       table,
-      h('tr', {}, h('th', {}, 'WASM threads'), h('th', {}, 'fp32'), h('th', {}, 'int8'), h('th', {}, 'ORT used')),
+      h(
+        'tr',
+        {},
+        h('th', {}, 'WASM threads'),
+        h('th', {}, 'fp32 per pass'),
+        h('th', {}, 'int8 per pass'),
+        h('th', {}, 'ORT used'),
+      ),
       ...rows.map((t) =>
         h(
           'tr',
