@@ -15,6 +15,7 @@ import { loadChoice } from './run-choice.ts';
 import type { DtypeSetting } from './settings.ts';
 import { threadsPanel } from './threads-panel.ts';
 import { h, setChildren, setText, show, uniqueId } from '../ui/dom.ts';
+import { tokenCachePanel } from './token-cache-panel.ts';
 
 const CHOICE_LABELS: Record<ModelChoice, string> = {
   'Reloc3r-224': 'Reloc3r-224',
@@ -183,6 +184,7 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
     loadedText,
     settings,
     cacheBox,
+    tokenCachePanel(store, actions),
   );
 
   const render = (s: AppState, prev: AppState | null): void => {

@@ -13,6 +13,7 @@ import type {
   DownloadInfo,
   LoadedModelInfo,
   ProgressStage,
+  TokenCacheEntryInfo,
 } from '../../src/worker/protocol.ts';
 
 export type MessageKind = 'error' | 'warning' | 'info';
@@ -55,6 +56,14 @@ export interface CalibrationState {
   error: string | null;
 }
 
+/** The map mode's persistent database token caches, as the worker reports them. */
+export interface TokenCachesState {
+  /** 'opfs', or 'memory' when nothing persists here (`reason` says why). */
+  location: string;
+  reason: string | null;
+  entries: TokenCacheEntryInfo[];
+}
+
 export interface AppState {
   capabilities: Capabilities | null;
   settings: Settings;
@@ -62,6 +71,7 @@ export interface AppState {
   messages: AppMessage[];
   cache: CacheState | null;
   calibration: CalibrationState;
+  tokenCaches: TokenCachesState | null;
 }
 
 export type Listener<S> = (state: S, previous: S) => void;
@@ -98,6 +108,7 @@ export function initialState(settings: Settings): AppState {
     messages: [],
     cache: null,
     calibration: { result: null, running: null, error: null },
+    tokenCaches: null,
   };
 }
 

@@ -27,6 +27,7 @@ describe('app state store', () => {
       messages: [],
       cache: null,
       calibration: { result: null, running: null, error: null },
+      tokenCaches: null,
     });
   });
 
