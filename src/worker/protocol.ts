@@ -9,6 +9,7 @@
  *   cross-attention  the decoder's cross-attention maps of the last pair run (its kept encoder outputs, the probe
  *                  graph only) -> `cross-attention` (q1/q2 transferred) or `error`
  *   cancel         a queued job is dropped, a running one stops at its next checkpoint; either way `cancelled`
+ *   wasm-threads   the thread count for ORT, if it has not started yet (no answer)
  *   cache-info     what the weights cache holds -> `cache`
  *   cache-remove   delete one model from the cache -> `cache`
  *   token-cache-info / token-cache-clear   the persistent database token caches (list; clear one or all) -> `token-caches`
@@ -87,6 +88,26 @@ export interface LoadModelRequest {
   dtype: DtypePreference;
   /** WASM threads; only the first load of a worker sets them (ORT fixes them per worker). Default: backend-select.ts. */
   wasmThreads?: number;
+  /** Why the page asked for these threads and this precision (shown with the loaded model): echoed in `why`. */
+  why?: ChoiceReasons;
+}
+
+export interface ChoiceReasons {
+  /** e.g. "measured: 1 → 180 ms, 2 → 95 ms", "set in Settings", "rule: calibration still running". */
+  threads?: string;
+  /** e.g. "fp32 (reference) by default: ...", "set in Settings". */
+  dtype?: string;
+}
+
+/**
+ * The WASM threads for this worker's ORT, with the reason, when they are known only after a load was sent (the
+ * calibration ended while the model downloads). Applied only while ORT has not started; no answer.
+ */
+export interface WasmThreadsRequest {
+  type: 'wasm-threads';
+  requestId: number;
+  threads: number;
+  why: string;
 }
 
 export interface InspectImageRequest {
@@ -239,6 +260,7 @@ export type WorkerRequest =
   | FrameDataMessage
   | FrameErrorMessage
   | { type: 'cancel'; requestId: number }
+  | WasmThreadsRequest
   | { type: 'cache-info'; requestId: number }
   | { type: 'cache-remove'; requestId: number; model: string }
   | { type: 'token-cache-info'; requestId: number }
@@ -293,7 +315,17 @@ export interface LoadedModelInfo {
   dtype: DtypePreference;
   /** Why the backend/dtype differ from what was asked for ('auto' counts as asking for WebGPU), or null. */
   fallbackReason: string | null;
+  /** The WASM threads the worker asked ORT for. */
   wasmThreads: number;
+  /**
+   * What ORT itself reported after creating the sessions (ort.env.wasm.numThreads; it falls back to 1 without
+   * SharedArrayBuffer), or null if it said nothing. This is what ran.
+   */
+  ortWasmThreads?: number | null;
+  /** SharedArrayBuffer exists in the worker (cross-origin isolated), which ORT's threads need. */
+  sharedArrayBuffer?: boolean;
+  /** The page's reasons from the load request. */
+  why?: ChoiceReasons;
   /** Nothing was downloaded (catalog models only). */
   fromCache: boolean;
   /** Where the files came from (catalog) or the file names (local). */

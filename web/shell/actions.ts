@@ -15,4 +15,6 @@ export interface ShellActions {
   removeTokenCache(id?: string): void;
   refreshTokenCaches(): void;
   dismissMessage(id: number): void;
+  /** Measure the WASM thread counts again (Settings). */
+  rerunCalibration(): void;
 }

@@ -5,6 +5,8 @@
  * the network.
  */
 import type { Settings } from './settings.ts';
+import type { CalibrationProgress } from '../../src/worker/thread-calibration.ts';
+import type { ThreadCalibration } from '../../src/worker/thread-choice.ts';
 import type {
   Capabilities,
   CacheEntryInfo,
@@ -47,6 +49,13 @@ export interface CacheState {
   quota: number | null;
 }
 
+/** The WASM thread calibration: the stored or last result, and a run in progress (or the last failure). */
+export interface CalibrationState {
+  result: ThreadCalibration | null;
+  running: CalibrationProgress | null;
+  error: string | null;
+}
+
 /** The map mode's persistent database token caches, as the worker reports them. */
 export interface TokenCachesState {
   /** 'opfs', or 'memory' when nothing persists here (`reason` says why). */
@@ -61,6 +70,7 @@ export interface AppState {
   model: ModelState;
   messages: AppMessage[];
   cache: CacheState | null;
+  calibration: CalibrationState;
   tokenCaches: TokenCachesState | null;
 }
 
@@ -97,6 +107,7 @@ export function initialState(settings: Settings): AppState {
     model: { loaded: null, loading: null },
     messages: [],
     cache: null,
+    calibration: { result: null, running: null, error: null },
     tokenCaches: null,
   };
 }
