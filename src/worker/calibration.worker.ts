@@ -5,17 +5,12 @@
  */
 import { buildCalibrationGraph } from '../model/graph/calibration-block.ts';
 import { errorMessage } from '../common/error-message.ts';
+import { median } from '../geometry/statistics.ts';
 import type { InferenceSession, Tensor } from '../model/runtime/types.ts';
 import type { CalibrationEvent, CalibrationRequest } from './calibration-protocol.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (event: CalibrationEvent): void => scope.postMessage(event);
-
-function median(values: number[]): number {
-  const s = [...values].sort((a, b) => a - b);
-  const m = s.length >> 1;
-  return s.length % 2 ? s[m] : (s[m - 1] + s[m]) / 2;
-}
 
 async function calibrate(req: CalibrationRequest): Promise<void> {
   // ORT is imported lazily, as in the inference worker: its own chunk, which its pthread workers import.
