@@ -4,7 +4,7 @@
  * Selecting a query (its row) shows its 3 rays named by database image, drawn in the map; the centre, each ray's
  * origin, direction and distance and the inliers equal src/geometry's explainMotionAverage on the app's own JSON
  * export (its database poses and each query's raw heads and inliers), and the centre equals it on
- * `reloc3r visloc --json` (onnxruntime-node: 1e-5 m, as in map-mode.test.ts); the arrow keys select the next
+ * `reloc3r visloc --runtime web --json` (the app's onnxruntime-web WASM kernels: 1e-6, as in map-mode.test.ts); the arrow keys select the next
  * query, a click on a query's frustum selects it, the size slider and the rays toggle only re-render; no console
  * errors. Writes docs/screenshots/map-explainer.png.
  */
@@ -138,6 +138,8 @@ beforeAll(async () => {
       '--retrieve',
       String(K),
       '--robust',
+      '--runtime',
+      'web',
       '--json',
     ),
   ]);
@@ -201,7 +203,7 @@ describe('map mode Explain (8 TUM frames, 3 queries, top 3, robust, small golden
     await saveScreenshot(p.locator('#panel-map main'), 'map-explainer');
   });
 
-  it('the app’s heads are the CLI’s: same database images and inliers, centre within 1e-5 m of reloc3r visloc --json', async () => {
+  it('the app’s heads are the CLI’s: same database images and inliers, centre within 1e-6 m of reloc3r visloc --runtime web --json', async () => {
     for (const q of cli.queries) {
       const app = fromExport(q.name);
       expect(app.database).toEqual(q.database);
@@ -212,7 +214,7 @@ describe('map mode Explain (8 TUM frames, 3 queries, top 3, robust, small golden
         inliers,
       );
       expect(app.e.inliers, q.name).toEqual(fromCli.inliers);
-      expect(maxAbsDiff([app.e.centre], [fromCli.centre]), q.name).toBeLessThan(1e-5);
+      expect(maxAbsDiff([app.e.centre], [fromCli.centre]), q.name).toBeLessThan(1e-6);
     }
   });
 
