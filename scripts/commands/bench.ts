@@ -5,6 +5,7 @@ import {
   BENCH_LOCALIZE_USAGE,
   BENCH_MEMORY_USAGE,
   BENCH_USAGE,
+  BENCH_VISLOC_USAGE,
 } from '../bench/usage.ts';
 
 interface Subcommand {
@@ -28,6 +29,7 @@ const SUBCOMMANDS: Readonly<Record<string, Subcommand>> = {
     run: async (argv) => (await import('../bench/footprint.ts')).runBenchFootprint(argv),
   },
   memory: { usage: BENCH_MEMORY_USAGE, run: async (argv) => (await import('../bench/memory.ts')).runBenchMemory(argv) },
+  visloc: { usage: BENCH_VISLOC_USAGE, run: async (argv) => (await import('../bench/visloc.ts')).runBenchVisloc(argv) },
 };
 
 /** The subcommand named first (a word, not an option), else `stages`; and the arguments after it. */
@@ -43,10 +45,10 @@ function pick(argv: string[]): { sub: Subcommand; rest: string[] } {
   return { sub, rest };
 }
 
-/** `reloc3r bench [stages|localize|full-size|memory]` (= `npm run bench`): the measurement entry points. */
+/** `reloc3r bench [stages|localize|full-size|memory|visloc]` (= `npm run bench`): the measurement entry points. */
 export const command: CliCommand = {
   name: 'bench',
-  summary: 'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory',
+  summary: 'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory, visloc',
   usage: BENCH_USAGE,
   usageFor(argv) {
     return pick(argv).sub.usage;

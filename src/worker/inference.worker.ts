@@ -22,7 +22,9 @@ import { chooseBackend, probeWebGpu, wasmThreadCount, type GpuLike } from './bac
 import { decodeForRun, inspectImage, networkInputBitmap, preprocessForRun } from './images.ts';
 import { JobCancelled, JobQueue, type JobContext, type JobOutcome } from './job-queue.ts';
 import { FrameRequests, LocalizeFrameError, runLocalizeJob } from './localize-job.ts';
-import { runVislocJob, VislocCache } from './visloc-job.ts';
+import { hashFile, runVislocJob, VislocCache } from './visloc-job.ts';
+import { parseTokenEntryMeta, streamContentHash } from '../pipeline/token-cache.ts';
+import { openBrowserTokenStore } from '../weights/token-store-browser.ts';
 import { VislocInputError } from '../pipeline/visloc.ts';
 import {
   fp16ProgressInfo,
@@ -49,6 +51,7 @@ import type {
   Resolution,
   RunBackend,
   RunRequest,
+  TokenCacheEntryInfo,
   VislocRequest,
   VislocSummary,
   WorkerEvent,
@@ -75,10 +78,23 @@ function capabilities(): Promise<Capabilities> {
 }
 
 let runtimePromise: Promise<OrtRuntime> | null = null;
+let ortFacts: (() => { wasmThreads: number | null }) | null = null;
 /** ORT is imported lazily: its own chunk, which its pthread workers import without running this file. */
 function runtime(): Promise<OrtRuntime> {
-  runtimePromise ??= import('../model/runtime/ort-web.ts').then((m) => m.createOrtWebRuntime({ numThreads: threads }));
+  runtimePromise ??= import('../model/runtime/ort-web.ts').then((m) => {
+    ortFacts = m.ortWebFacts;
+    return m.createOrtWebRuntime({ numThreads: threads });
+  });
   return runtimePromise;
+}
+
+/** Why `threads` (from the page), shown with the loaded model. */
+let threadsWhy: string | undefined;
+/** Sets the threads ORT will start with; no effect once it has started (it fixes them per instance). */
+function setThreads(n: number, why: string | undefined): void {
+  if (runtimePromise !== null) return;
+  threads = scope.crossOriginIsolated ? Math.max(1, Math.floor(n)) : 1;
+  threadsWhy = why;
 }
 
 let cachePromise: Promise<BrowserWeightsCache> | null = null;
@@ -95,6 +111,10 @@ interface LoadedModel {
   info: LoadedModelInfo;
   /** The request that loaded it (to load the same model in another precision). */
   request: LoadModelRequest;
+  /** The weights file the sessions were read from (for the token cache's identity of a local or URL checkpoint). */
+  weights: Blob;
+  /** The weights' identity for the token cache, computed on first use. */
+  identity: Promise<string> | null;
 }
 let current: LoadedModel | null = null;
 /** The encoder outputs of the last pair run, for `cross-attention`; dropped when a new pair runs or the model changes. */
@@ -134,8 +154,7 @@ async function createModel(
 
 async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<LoadedModelInfo> {
   // ORT fixes its WASM threads when it is first imported; > 1 needs cross-origin isolation.
-  if (req.wasmThreads !== undefined && runtimePromise === null)
-    threads = scope.crossOriginIsolated ? Math.max(1, Math.floor(req.wasmThreads)) : 1;
+  if (req.wasmThreads !== undefined) setThreads(req.wasmThreads, req.why?.threads);
   const caps = await capabilities();
   const choice = chooseBackend(caps.webgpu, req.backend, req.dtype);
   const id = req.requestId;
@@ -228,6 +247,9 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       dtype,
       fallbackReason: reason,
       wasmThreads: threads,
+      ortWasmThreads: ortFacts?.().wasmThreads ?? null,
+      sharedArrayBuffer: typeof SharedArrayBuffer === 'function' && scope.crossOriginIsolated,
+      ...(req.why ? { why: { ...req.why, ...(threadsWhy ? { threads: threadsWhy } : {}) } } : {}),
       fromCache: resolved.fromCache,
       origin: resolved.origin,
       weightsFormat: resolved.index.format,
@@ -240,7 +262,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       ...(resolved.fp16Copy ? { fp16Copy: resolved.fp16Copy.model } : {}),
       ...(resolved.copy?.kind === 'q8' ? { q8Copy: resolved.copy.model } : {}),
     };
-    current = { model, info, request: req };
+    current = { model, info, request: req, weights: resolved.weights, identity: null };
     return info;
   } catch (e) {
     if (e instanceof CheckpointError && resolved.configFrom === 'defaults') {
@@ -446,6 +468,77 @@ async function runVisloc(req: VislocRequest, ctx: JobContext): Promise<VislocSum
     post: (event) => post(event),
     prepare: async (file, name, resolution) => preprocessForRun(await decodeForRun(file), name, resolution),
     cache: vislocCache,
+    tokens: {
+      ...(await tokenStore()),
+      modelIdentity: () =>
+        (loaded.identity ??= modelIdentity(loaded, req.requestId).catch((e: unknown) => {
+          loaded.identity = null; // the next run tries again
+          throw e;
+        })),
+      hashImage: hashFile,
+    },
+  });
+}
+
+let tokenStorePromise: ReturnType<typeof openBrowserTokenStore> | null = null;
+function tokenStore(): ReturnType<typeof openBrowserTokenStore> {
+  tokenStorePromise ??= openBrowserTokenStore();
+  return tokenStorePromise;
+}
+
+/**
+ * What the token cache keys the weights by: a catalog model by its cached file (size, ETag, download time) and the
+ * copy in use; a local or URL checkpoint by the xxHash128 of the bytes ORT loaded (read once per load). Both with the
+ * architecture.
+ */
+async function modelIdentity(loaded: LoadedModel, requestId: number): Promise<string> {
+  const architecture = JSON.stringify(loaded.model.config);
+  const source = loaded.request.source;
+  if (source.kind === 'catalog') {
+    const manifest = await (await cache()).readManifest(source.model);
+    const file = manifest?.files.find((f) => f.name === manifest.weightsFile);
+    if (manifest && file) {
+      const copy = loaded.info.fp16Copy ?? loaded.info.q8Copy ?? 'as downloaded';
+      return JSON.stringify([source.model, file.name, file.size, file.etag, manifest.savedAt, copy, architecture]);
+    }
+  }
+  const total = loaded.info.weightsBytes;
+  let last = 0;
+  const digest = await streamContentHash(loaded.weights.stream(), (bytes) => {
+    if (bytes - last < 64 * 1024 * 1024) return;
+    last = bytes;
+    progress(
+      requestId,
+      'visloc',
+      `Identifying ${loaded.info.label} for the token cache (hashing, once per model load): ${fmtMB(bytes)} of ${fmtMB(total)}…`,
+    );
+  });
+  return JSON.stringify(['xxh128', digest, total, architecture]);
+}
+
+async function tokenCacheReport(requestId: number): Promise<void> {
+  const opened = await tokenStore();
+  const entries: TokenCacheEntryInfo[] = [];
+  for (const e of opened.store ? await opened.store.list() : []) {
+    const meta = parseTokenEntryMeta(e.meta);
+    entries.push({
+      id: e.id,
+      database: meta?.database ?? '(unknown database)',
+      model: meta?.modelLabel ?? '(unknown model)',
+      resolution: meta?.identity.resolution ?? 0,
+      dtype: meta?.identity.dtype ?? '',
+      backend: meta?.identity.backend ?? '',
+      images: e.records,
+      bytes: e.bytes,
+      updatedAt: meta?.updatedAt ?? null,
+    });
+  }
+  post({
+    type: 'token-caches',
+    requestId,
+    location: opened.store ? opened.store.location : 'memory',
+    reason: opened.unavailableReason,
+    entries,
   });
 }
 
@@ -574,6 +667,9 @@ async function handle(req: WorkerRequest): Promise<void> {
     case 'cancel':
       queue.cancel(req.requestId);
       return;
+    case 'wasm-threads':
+      setThreads(req.threads, req.why);
+      return;
     case 'inspect-image': {
       try {
         const r = await inspectImage(req.file, req.previewSize);
@@ -601,6 +697,29 @@ async function handle(req: WorkerRequest): Promise<void> {
         postError(req.requestId, e, 'cache');
       }
       return;
+    case 'token-cache-info':
+      try {
+        await tokenCacheReport(req.requestId);
+      } catch (e) {
+        postError(req.requestId, e, 'cache');
+      }
+      return;
+    case 'token-cache-clear': {
+      // Queued like a run: the worker's memory copy of the database goes too (so the next run really encodes
+      // again), which must not happen under a running localization.
+      const { position, outcome } = queue.add(req.requestId, async () => {
+        await (await tokenStore()).store?.remove(req.id);
+        vislocCache.clear();
+      });
+      settle(
+        req.requestId,
+        position,
+        outcome,
+        () => void tokenCacheReport(req.requestId).catch((e: unknown) => postError(req.requestId, e, 'cache')),
+        'cache',
+      );
+      return;
+    }
     case 'cache-remove':
       try {
         await (await cache()).remove(req.model);

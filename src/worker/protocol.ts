@@ -9,8 +9,10 @@
  *   cross-attention  the decoder's cross-attention maps of the last pair run (its kept encoder outputs, the probe
  *                  graph only) -> `cross-attention` (q1/q2 transferred) or `error`
  *   cancel         a queued job is dropped, a running one stops at its next checkpoint; either way `cancelled`
+ *   wasm-threads   the thread count for ORT, if it has not started yet (no answer)
  *   cache-info     what the weights cache holds -> `cache`
  *   cache-remove   delete one model from the cache -> `cache`
+ *   token-cache-info / token-cache-clear   the persistent database token caches (list; clear one or all) -> `token-caches`
  *   localize       a frame sequence against two keyframes (src/pipeline/localize.ts) -> `localized-frame` per frame as
  *                  it is ready, then `localize-done`. The worker pulls the frames one at a time: it posts
  *                  `frame-request` and the page answers `frame-data` (an image File, or decoded video pixels as an
@@ -86,6 +88,26 @@ export interface LoadModelRequest {
   dtype: DtypePreference;
   /** WASM threads; only the first load of a worker sets them (ORT fixes them per worker). Default: backend-select.ts. */
   wasmThreads?: number;
+  /** Why the page asked for these threads and this precision (shown with the loaded model): echoed in `why`. */
+  why?: ChoiceReasons;
+}
+
+export interface ChoiceReasons {
+  /** e.g. "measured: 1 → 180 ms, 2 → 95 ms", "set in Settings", "rule: calibration still running". */
+  threads?: string;
+  /** e.g. "fp32 (reference) by default: ...", "set in Settings". */
+  dtype?: string;
+}
+
+/**
+ * The WASM threads for this worker's ORT, with the reason, when they are known only after a load was sent (the
+ * calibration ended while the model downloads). Applied only while ORT has not started; no answer.
+ */
+export interface WasmThreadsRequest {
+  type: 'wasm-threads';
+  requestId: number;
+  threads: number;
+  why: string;
 }
 
 export interface InspectImageRequest {
@@ -150,6 +172,8 @@ export interface VislocRequest {
    * of the last database per key, model and resolution, so a second run (or one after a cancel) re-encodes nothing.
    */
   databaseKey: string;
+  /** The database's name (its folder): with the model identity, resolution, dtype and backend it names the entry of the persistent token cache. */
+  databaseName: string;
   queries: { name: string; file: File }[];
   /** Built-in retrieval (top K by the token-mean descriptor) or every database image. */
   retrieval: { kind: 'tokens'; top: number } | { kind: 'all' };
@@ -162,14 +186,42 @@ export type LocalizedQueryData = LocalizedQuery;
 export interface VislocSummary {
   queries: number;
   databaseImages: number;
-  /** Database images encoded by this run (0 when every token came from the worker's cache). */
+  /** Database images encoded by this run (0 when every token came from the worker's memory or the token cache). */
   databaseEncoded: number;
   databaseEncodeMs: number;
+  /** The persistent token cache of this run (null when the worker has none). */
+  tokenCache: VislocTokenCacheSummary | null;
   resolution: Resolution;
   backend: RunBackend;
   dtype: DtypePreference;
   model: string;
   elapsedMs: number;
+}
+
+export interface VislocTokenCacheSummary {
+  /** 'opfs', or 'memory' when nothing is persisted (OPFS unavailable, or a write failed). */
+  location: string;
+  /** Database images whose tokens were read from the token cache. */
+  fromCache: number;
+  /** Records written by this run. */
+  stored: number;
+  /** Bytes of this database's entry in the token cache after the run. */
+  bytes: number;
+  /** Why tokens are (now) kept in memory only; null when all is well. */
+  warning: string | null;
+}
+
+/** One entry of the persistent token cache: one database under one model, resolution, dtype and backend. */
+export interface TokenCacheEntryInfo {
+  id: string;
+  database: string;
+  model: string;
+  resolution: number;
+  dtype: string;
+  backend: string;
+  images: number;
+  bytes: number;
+  updatedAt: string | null;
 }
 
 /**
@@ -208,8 +260,12 @@ export type WorkerRequest =
   | FrameDataMessage
   | FrameErrorMessage
   | { type: 'cancel'; requestId: number }
+  | WasmThreadsRequest
   | { type: 'cache-info'; requestId: number }
-  | { type: 'cache-remove'; requestId: number; model: string };
+  | { type: 'cache-remove'; requestId: number; model: string }
+  | { type: 'token-cache-info'; requestId: number }
+  /** Deletes one token cache entry, or all of them without `id`; answered by `token-caches`. */
+  | { type: 'token-cache-clear'; requestId: number; id?: string };
 
 export type ProgressStage =
   | 'download'
@@ -259,7 +315,17 @@ export interface LoadedModelInfo {
   dtype: DtypePreference;
   /** Why the backend/dtype differ from what was asked for ('auto' counts as asking for WebGPU), or null. */
   fallbackReason: string | null;
+  /** The WASM threads the worker asked ORT for. */
   wasmThreads: number;
+  /**
+   * What ORT itself reported after creating the sessions (ort.env.wasm.numThreads; it falls back to 1 without
+   * SharedArrayBuffer), or null if it said nothing. This is what ran.
+   */
+  ortWasmThreads?: number | null;
+  /** SharedArrayBuffer exists in the worker (cross-origin isolated), which ORT's threads need. */
+  sharedArrayBuffer?: boolean;
+  /** The page's reasons from the load request. */
+  why?: ChoiceReasons;
   /** Nothing was downloaded (catalog models only). */
   fromCache: boolean;
   /** Where the files came from (catalog) or the file names (local). */
@@ -438,6 +504,14 @@ export type WorkerEvent =
       entries: CacheEntryInfo[];
       usage: number | null;
       quota: number | null;
+    }
+  | {
+      type: 'token-caches';
+      requestId: number;
+      /** 'opfs', or 'memory' when the token cache cannot persist here (`reason` says why). */
+      location: string;
+      reason: string | null;
+      entries: TokenCacheEntryInfo[];
     }
   | WorkerErrorEvent;
 

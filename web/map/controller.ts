@@ -20,6 +20,9 @@ export interface MapActions {
   setTop(text: string): void;
   setRobust(on: boolean): void;
   setFrustumScale(scale: number): void;
+  /** Explain this query (a localized one; null: none). Display only: nothing runs. */
+  select(index: number | null): void;
+  setShowRays(on: boolean): void;
   setResolution(resolution: 224 | 512): void;
   run(): void;
   cancel(): void;
@@ -31,6 +34,8 @@ export interface MapModeDeps {
   message(kind: MessageKind, topic: string, text: string): void;
   clearTopic(topic: string): void;
   updateResolution(resolution: 224 | 512): void;
+  /** Asks the worker for the token caches again (Settings lists them). */
+  refreshTokenCaches(): void;
 }
 
 export interface MapModeController {
@@ -44,6 +49,7 @@ export interface MapModeController {
 
 export const TOPIC_MAP_INPUT = 'map-input';
 export const TOPIC_MAP_RUN = 'map-run';
+export const TOPIC_MAP_TOKEN_CACHE = 'map-token-cache';
 const PREVIEW = 160;
 
 const messageOf = (e: unknown): string =>
@@ -145,6 +151,13 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
     setFrustumScale(scale) {
       if (Number.isFinite(scale) && scale > 0) set({ frustumScale: scale });
     },
+    select(index) {
+      if (index !== null && !store.get().results[index]) return;
+      if (store.get().selected !== index) set({ selected: index });
+    },
+    setShowRays(on) {
+      set({ showRays: on });
+    },
     setResolution(resolution) {
       deps.updateResolution(resolution);
     },
@@ -168,6 +181,7 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
         type: 'visloc',
         database: database.images.map((im, i) => ({ name: im.name, file: dbFiles[i], camToWorld: im.camToWorld })),
         databaseKey: database.key,
+        databaseName: database.name,
         queries: s.queries.map((q, i) => ({ name: q.name, file: queryFiles[i] })),
         retrieval,
         robust: s.robust,
@@ -185,6 +199,7 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
         results: new Array(s.queries.length).fill(null),
         resultsFor: { database, queries: s.queries },
         outcome: null,
+        selected: null,
       });
     },
     cancel() {
@@ -221,11 +236,17 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
         });
         return true;
       }
-      case 'visloc-done':
+      case 'visloc-done': {
         end('done', ev.summary);
+        const warning = ev.summary.tokenCache?.warning;
+        if (warning) deps.message('warning', TOPIC_MAP_TOKEN_CACHE, `Token cache: ${warning}`);
+        else deps.clearTopic(TOPIC_MAP_TOKEN_CACHE);
+        deps.refreshTokenCaches();
         return true;
+      }
       case 'cancelled':
         end('cancelled');
+        deps.refreshTokenCaches();
         return true;
       case 'error':
         deps.message('error', TOPIC_MAP_RUN, `Localization failed: ${ev.message}`);

@@ -5,12 +5,15 @@
  * the network.
  */
 import type { Settings } from './settings.ts';
+import type { CalibrationProgress } from '../../src/worker/thread-calibration.ts';
+import type { ThreadCalibration } from '../../src/worker/thread-choice.ts';
 import type {
   Capabilities,
   CacheEntryInfo,
   DownloadInfo,
   LoadedModelInfo,
   ProgressStage,
+  TokenCacheEntryInfo,
 } from '../../src/worker/protocol.ts';
 
 export type MessageKind = 'error' | 'warning' | 'info';
@@ -46,12 +49,29 @@ export interface CacheState {
   quota: number | null;
 }
 
+/** The WASM thread calibration: the stored or last result, and a run in progress (or the last failure). */
+export interface CalibrationState {
+  result: ThreadCalibration | null;
+  running: CalibrationProgress | null;
+  error: string | null;
+}
+
+/** The map mode's persistent database token caches, as the worker reports them. */
+export interface TokenCachesState {
+  /** 'opfs', or 'memory' when nothing persists here (`reason` says why). */
+  location: string;
+  reason: string | null;
+  entries: TokenCacheEntryInfo[];
+}
+
 export interface AppState {
   capabilities: Capabilities | null;
   settings: Settings;
   model: ModelState;
   messages: AppMessage[];
   cache: CacheState | null;
+  calibration: CalibrationState;
+  tokenCaches: TokenCachesState | null;
 }
 
 export type Listener<S> = (state: S, previous: S) => void;
@@ -87,6 +107,8 @@ export function initialState(settings: Settings): AppState {
     model: { loaded: null, loading: null },
     messages: [],
     cache: null,
+    calibration: { result: null, running: null, error: null },
+    tokenCaches: null,
   };
 }
 

@@ -54,11 +54,37 @@ const cacheEvent = (complete: boolean) => ({
 });
 
 describe('shell controller', () => {
+  it('keeps the token caches the worker reports; Remove and Clear all ask for exactly that entry or all', () => {
+    const t = setup();
+    const entries = [
+      {
+        id: 'ab'.repeat(16),
+        database: 'office-db',
+        model: 'small',
+        resolution: 224,
+        dtype: 'fp32',
+        backend: 'wasm',
+        images: 8,
+        bytes: 4_800_000,
+        updatedAt: null,
+      },
+    ];
+    t.shell.handleEvent({ type: 'token-caches', requestId: 3, location: 'opfs', reason: null, entries });
+    expect(t.store.get().tokenCaches).toEqual({ location: 'opfs', reason: null, entries });
+    t.shell.actions.removeTokenCache('ab'.repeat(16));
+    t.shell.actions.removeTokenCache();
+    expect(t.sent.map(({ requestId: _, ...r }) => r)).toEqual([
+      { type: 'token-cache-clear', id: 'ab'.repeat(16) },
+      { type: 'token-cache-clear' },
+    ]);
+  });
+
   it('ready asks for the cache; a complete cached copy of the chosen model loads at start, once', () => {
     const t = setup();
     t.shell.handleEvent({ type: 'ready', capabilities: { wasmThreads: 1 } as Capabilities });
     expect(t.store.get().capabilities).toEqual({ wasmThreads: 1 });
-    expect(t.sent.map((r) => r.type)).toEqual(['cache-info']);
+    expect(t.sent.map((r) => r.type)).toEqual(['cache-info', 'token-cache-info']);
+    t.sent.splice(1, 1);
     t.shell.handleEvent(cacheEvent(true));
     expect(t.store.get().cache).toEqual({ kind: 'OPFS', entries: cacheEvent(true).entries, usage: 10, quota: 100 });
     expect(t.sent[1]).toMatchObject({
@@ -151,5 +177,50 @@ describe('shell controller', () => {
       'worker',
       'the inference worker failed: out of memory. It was restarted: load the model again.',
     ]);
+  });
+
+  it('a load asks for the measured threads and says why; a calibration that ends later updates a worker not yet started', () => {
+    const t = setup();
+    const capabilities = {
+      webgpu: {
+        available: false,
+        reason: 'none',
+        hasAdapter: false,
+        isFallbackAdapter: false,
+        shaderF16: false,
+        adapterName: null,
+      },
+      crossOriginIsolated: true,
+      wasmThreads: 2,
+      hardwareConcurrency: 2,
+    };
+    t.shell.handleEvent({ type: 'ready', capabilities });
+    t.shell.actions.loadCatalogModel('Reloc3r-224');
+    expect(t.sent.find((r) => r.type === 'load-model')).toMatchObject({
+      dtype: 'fp32',
+      wasmThreads: 2,
+      why: { threads: 'rule (every core up to 4): not calibrated' },
+    });
+    t.store.set({
+      calibration: {
+        result: {
+          key: 'k',
+          timings: [
+            { threads: 1, fp32Ms: 100, q8Ms: 50, ortThreads: 1 },
+            { threads: 2, fp32Ms: 130, q8Ms: 70, ortThreads: 2 },
+          ],
+          costMs: 1,
+          measuredAt: '',
+        },
+        running: null,
+        error: null,
+      },
+    });
+    t.shell.onCalibrated();
+    expect(t.sent.at(-1)).toMatchObject({ type: 'wasm-threads', threads: 1, why: 'measured: 1 → 100 ms, 2 → 130 ms' });
+    const count = t.sent.length;
+    t.shell.actions.updateSettings({ wasmThreads: 2 });
+    t.shell.onCalibrated(); // a fixed count in Settings: nothing to update
+    expect(t.sent).toHaveLength(count);
   });
 });
