@@ -13,6 +13,7 @@ import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
 import { openFileSource } from '../../src/checkpoint/file-source-node.ts';
 import { ortNodeRuntime } from '../../src/model/runtime/ort-node.ts';
 import { createOrtWebRuntime } from '../../src/model/runtime/ort-web.ts';
+import { linkedWeightsRuntime } from '../../src/model/runtime/linked-weights-node.ts';
 import { CliError, log, parseCommandArgs } from '../cli-support.ts';
 import { ensureRandomCheckpoint, readIndexOfFile } from './checkpoint.ts';
 import { peakRssMb, rssMb } from './machine.ts';
@@ -32,7 +33,9 @@ async function run(path: string, which: 'node' | 'web', layout: WeightLayoutKind
   const index = await readIndexOfFile(path);
   const { size } = await stat(path);
   stages.fileRead = { peakMb: peakRssMb(), rssMb: rssMb(), s: (performance.now() - t0) / 1000 };
-  const runtime = which === 'node' ? ortNodeRuntime : createOrtWebRuntime({ numThreads: 2 });
+  const base = which === 'node' ? ortNodeRuntime : createOrtWebRuntime({ numThreads: 2 });
+  // onnxruntime-node takes a path only as a graph file beside the weights: the CLI's linked load.
+  const runtime = asPath && which === 'node' ? linkedWeightsRuntime(ortNodeRuntime) : base;
   const t1 = performance.now();
   const model = await Reloc3rModel.create({
     runtime,
@@ -60,6 +63,7 @@ async function run(path: string, which: 'node' | 'web', layout: WeightLayoutKind
       runtime: model.info.runtime,
       layout,
       weightsAs,
+      sessionCreateS: stages.sessionsCreated.s,
       fileMb: Math.round(size / 2 ** 20),
       stages,
       encodeTwiceS: (t3 - t2) / 1000,

@@ -84,5 +84,7 @@ ${CHECKPOINT_NOTE}
 
   --runtime node|web             onnxruntime-node CPU or onnxruntime-web WASM in Node     default node
   --layout ranges|whole-file     external data per session, or the whole file             default ranges
-  --weights-as bytes|path|reader the file in memory, its path (ORT reads it), or a byte source  default bytes
+  --weights-as bytes|path|reader the file in memory, its path (ORT reads it; onnxruntime-node: each graph
+                                 written to a temp folder beside a hard link to it, as the CLI loads), or a
+                                 byte source                                               default bytes
   --checkpoint FILE              a full-size checkpoint instead of the random one`;

@@ -56,6 +56,11 @@ export interface NodeModelInfo extends ModelInfo {
   /** Stored dtypes of the checkpoint's tensors (F16/BF16 are cast to the compute type in the graph). */
   weightDtypes: string[];
   computeType: 'float32' | 'float16';
+  /**
+   * How onnxruntime-node got the weights: 'hard-link' (the graphs loaded by path beside a hard link to the file,
+   * which ORT maps: about half the peak memory) or 'range-reader' (each session's byte ranges copied in).
+   */
+  weightsVia: 'hard-link' | 'range-reader';
 }
 
 export interface NodeLoadOptions extends LoadOptionsBase {
@@ -212,7 +217,13 @@ export class Reloc3r {
         fallbackReason: null,
         configFrom: loaded.configFrom,
         trainedResolution: isModelId(spec) ? MODEL_CATALOG[spec].imageSize : null,
-        notices: source.notice ? [source.notice] : [],
+        weightsVia: loaded.weightsVia,
+        notices: [
+          ...(source.notice ? [source.notice] : []),
+          ...(loaded.linkFallbackReason
+            ? [`weights read by byte ranges (more memory) because ${loaded.linkFallbackReason}`]
+            : []),
+        ],
         sessionMs: loaded.sessionCreateMs,
       };
       if (options.signal?.aborted) {

@@ -54,6 +54,7 @@ describe('Reloc3r (Node)', () => {
       dtype: 'fp32',
       configFrom: 'config.json',
       trainedResolution: null,
+      weightsVia: 'hard-link',
     });
   });
 

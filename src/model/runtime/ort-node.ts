@@ -1,6 +1,13 @@
 /** OrtRuntime on onnxruntime-node (CPU EP, or its bundled WebGPU EP). Node only. */
 import * as ort from 'onnxruntime-node';
-import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, SessionConfig, Tensor } from './types.ts';
+import type {
+  Backend,
+  ExternalDataEntry,
+  InferenceSession,
+  PathLoadingRuntime,
+  SessionConfig,
+  Tensor,
+} from './types.ts';
 
 function sessionOptions(
   externalData: readonly ExternalDataEntry[],
@@ -29,13 +36,17 @@ export function createNodeSessionFromFile(path: string, numThreads?: number): Pr
   return ort.InferenceSession.create(path, sessionOptions([], { backend: 'cpu', numThreads }));
 }
 
-export const ortNodeRuntime: OrtRuntime = {
+export const ortNodeRuntime: PathLoadingRuntime = {
   name: 'onnxruntime-node',
   backends: ['cpu', 'webgpu'] satisfies Backend[],
   acceptsUrlData: false,
   createSession(model, externalData, config) {
     if (config.backend === 'wasm') throw new Error("onnxruntime-node has no 'wasm' backend (use onnxruntime-web)");
     return ort.InferenceSession.create(model, sessionOptions(externalData, config));
+  },
+  createSessionFromPath(modelPath, config) {
+    if (config.backend === 'wasm') throw new Error("onnxruntime-node has no 'wasm' backend (use onnxruntime-web)");
+    return ort.InferenceSession.create(modelPath, sessionOptions([], config));
   },
   float32(data: Float32Array, dims: readonly number[]): Tensor {
     return new ort.Tensor('float32', data, dims);

@@ -39,3 +39,8 @@ export interface OrtRuntime {
   /** A float32 CPU tensor of this runtime (tensors of another ORT build are not accepted by run()). */
   float32(data: Float32Array, dims: readonly number[]): Tensor;
 }
+
+/** A runtime that also loads a graph file by path, resolving (and mapping) its external data beside it. */
+export interface PathLoadingRuntime extends OrtRuntime {
+  createSessionFromPath(modelPath: string, config: SessionConfig): Promise<InferenceSession>;
+}

@@ -1,0 +1,74 @@
+/** linkedWeightsRuntime: what the session sees beside its graph, and temp folders removed even when creation fails. */
+import { mkdtemp, readdir, readFile, rm, stat, writeFile } from 'node:fs/promises';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { afterAll, beforeAll, describe, expect, it } from 'vitest';
+import { LinkUnavailableError, linkedWeightsRuntime } from '../../../src/model/runtime/linked-weights-node.ts';
+import { ortNodeRuntime } from '../../../src/model/runtime/ort-node.ts';
+import type { InferenceSession, PathLoadingRuntime } from '../../../src/model/runtime/types.ts';
+
+let scratch: string;
+let weights: string;
+beforeAll(async () => {
+  scratch = await mkdtemp(join(tmpdir(), 'reloc3r-linked-test-'));
+  weights = join(scratch, 'weights.bin');
+  await writeFile(weights, new Uint8Array([1, 2, 3, 4]));
+});
+afterAll(() => rm(scratch, { recursive: true, force: true }));
+
+const cpu = { backend: 'cpu' } as const;
+
+describe('linkedWeightsRuntime', () => {
+  it('hands ORT a graph file whose folder holds the weights hard-linked under the location name', async () => {
+    const tmpParent = await mkdtemp(join(scratch, 'p-'));
+    const seen: { graph: number[]; nlink: number; ino: boolean; entries: string[] }[] = [];
+    const base: PathLoadingRuntime = {
+      ...ortNodeRuntime,
+      async createSessionFromPath(path) {
+        const dir = join(path, '..');
+        const linked = await stat(join(dir, 'model.safetensors'));
+        seen.push({
+          graph: [...(await readFile(path))],
+          nlink: linked.nlink,
+          ino: linked.ino === (await stat(weights)).ino,
+          entries: (await readdir(dir)).sort(),
+        });
+        return {} as InferenceSession;
+      },
+    };
+    const rt = linkedWeightsRuntime(base, { tmpParent });
+    await rt.createSession(new Uint8Array([9, 8]), [{ path: 'model.safetensors', data: weights }], cpu);
+    expect(seen).toEqual([{ graph: [9, 8], nlink: 2, ino: true, entries: ['graph.onnx', 'model.safetensors'] }]);
+    expect(await readdir(tmpParent)).toEqual([]);
+    expect((await stat(weights)).nlink).toBe(1);
+  });
+
+  it('removes the temp folder when ORT rejects the graph', async () => {
+    const tmpParent = await mkdtemp(join(scratch, 'p-'));
+    const rt = linkedWeightsRuntime(ortNodeRuntime, { tmpParent });
+    await expect(
+      rt.createSession(new Uint8Array([1, 2, 3]), [{ path: 'model.safetensors', data: weights }], cpu),
+    ).rejects.toThrow();
+    expect(await readdir(tmpParent)).toEqual([]);
+  });
+
+  it('throws LinkUnavailableError and leaves nothing when the hard link fails', async () => {
+    const tmpParent = await mkdtemp(join(scratch, 'p-'));
+    const fail = (): Promise<void> => Promise.reject(new Error('EXDEV'));
+    const rt = linkedWeightsRuntime(ortNodeRuntime, { tmpParent, fs: { link: fail } });
+    await expect(rt.createSession(new Uint8Array(), [{ path: 'w', data: weights }], cpu)).rejects.toBeInstanceOf(
+      LinkUnavailableError,
+    );
+    expect(await readdir(tmpParent)).toEqual([]);
+  });
+
+  it('refuses bytes and locations that are not plain file names', async () => {
+    const rt = linkedWeightsRuntime(ortNodeRuntime, { tmpParent: scratch });
+    await expect(rt.createSession(new Uint8Array(), [{ path: 'w', data: new Uint8Array(1) }], cpu)).rejects.toThrow(
+      /as a path/,
+    );
+    await expect(rt.createSession(new Uint8Array(), [{ path: '../w', data: weights }], cpu)).rejects.toThrow(
+      /plain file name/,
+    );
+  });
+});
