@@ -3,14 +3,16 @@
  * generated once into a cache folder and shared by every `reloc3r bench` subcommand:
  *   $RELOC3R_BENCH_DIR (default <os tmpdir>/reloc3r-bench)/random-full-<order>/model.safetensors       fp32, ~1.71 GB
  *   $RELOC3R_BENCH_DIR/random-full-<order>-f16/model.safetensors   the fp32 file through convertFileToFp16, ~0.85 GB
+ *   $RELOC3R_BENCH_DIR/random-full-<order>-q8/model.safetensors    the fp32 file through convertCheckpointToQ8, ~0.46 GB
  * A file is reused only when it is exactly what the generator writes (size and header bytes), or for fp16 a
- * complete conversion with the official layout; anything else is written again.
+ * complete conversion with the official layout (q8: int8 Linear weights); anything else is written again.
  */
 import { existsSync, readFileSync } from 'node:fs';
 import { mkdir, open, stat } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { dirname, join } from 'node:path';
-import { convertFileToFp16 } from '../../src/checkpoint/convert-fp16-node.ts';
+import { convertFileToFp16, fileByteWriter } from '../../src/checkpoint/convert-fp16-node.ts';
+import { convertCheckpointToQ8 } from '../../src/checkpoint/convert-q8.ts';
 import { openFileSource } from '../../src/checkpoint/file-source-node.ts';
 import { readWeightIndex } from '../../src/checkpoint/read-weight-index.ts';
 import type { WeightIndex } from '../../src/checkpoint/weight-index.ts';
@@ -76,8 +78,11 @@ async function startsWith(file: string, prefix: Uint8Array): Promise<boolean> {
 }
 
 export interface RandomCheckpointRequest {
-  /** 'F16': the fp32 file converted by convertFileToFp16 (what a user's fp16 copy is). Default 'F32'. */
-  dtype?: 'F32' | 'F16';
+  /**
+   * 'F16': the fp32 file converted by convertFileToFp16 (what a user's fp16 copy is); 'Q8': converted by
+   * convertCheckpointToQ8 (what a user's int8 copy is). Default 'F32'.
+   */
+  dtype?: 'F32' | 'F16' | 'Q8';
   /** Default 'official'. */
   order?: RandomCheckpointOrder;
   /** Default benchCacheDir(). */
@@ -110,19 +115,29 @@ export async function ensureRandomCheckpoint(request: RandomCheckpointRequest = 
     await writeRandomCheckpoint(fp32, config, { order });
     madeS = (performance.now() - t0) / 1000;
   }
-  if ((request.dtype ?? 'F32') === 'F32') return { file: fp32, how: how32, madeS };
-  const fp16 = join(dir, `random-full-${order}-f16`, 'model.safetensors');
-  const how16 = `convertFileToFp16 of ${fp32} (${how32})`;
-  if (existsSync(fp16)) {
-    const ok = await checkOfficialLayout(fp16).then(
-      (l) => l.dtypes.join() === 'F16',
+  const dtype = request.dtype ?? 'F32';
+  if (dtype === 'F32') return { file: fp32, how: how32, madeS };
+  const suffix = dtype === 'F16' ? 'f16' : 'q8';
+  const copy = join(dir, `random-full-${order}-${suffix}`, 'model.safetensors');
+  const how = `${dtype === 'F16' ? 'convertFileToFp16' : 'convertCheckpointToQ8'} of ${fp32} (${how32})`;
+  if (existsSync(copy) && madeS === 0) {
+    const ok = await checkOfficialLayout(copy).then(
+      (l) => (dtype === 'F16' ? l.dtypes.join() === 'F16' : l.dtypes.includes('I8')),
       () => false,
     );
-    if (ok && madeS === 0) return { file: fp16, how: how16, madeS: 0 };
+    if (ok) return { file: copy, how, madeS: 0 };
   }
-  log(`writing the fp16 copy (convertFileToFp16) to ${fp16} ...`);
+  log(`writing the ${suffix} copy to ${copy} ...`);
   const t0 = performance.now();
-  await mkdir(dirname(fp16), { recursive: true });
-  await convertFileToFp16(fp32, fp16);
-  return { file: fp16, how: how16, madeS: (performance.now() - t0) / 1000 };
+  await mkdir(dirname(copy), { recursive: true });
+  if (dtype === 'F16') await convertFileToFp16(fp32, copy);
+  else {
+    const src = await openFileSource(fp32);
+    try {
+      await convertCheckpointToQ8(src, await fileByteWriter(copy));
+    } finally {
+      await src.close();
+    }
+  }
+  return { file: copy, how, madeS: (performance.now() - t0) / 1000 };
 }

@@ -63,6 +63,7 @@ async function run(path: string, which: 'node' | 'web', layout: WeightLayoutKind
       runtime: model.info.runtime,
       layout,
       weightsAs,
+      weightDtypes: model.info.weightDtypes,
       sessionCreateS: stages.sessionsCreated.s,
       fileMb: Math.round(size / 2 ** 20),
       stages,
@@ -81,6 +82,7 @@ export async function runBenchMemory(argv: string[]): Promise<number> {
       layout: { type: 'string', default: 'ranges' },
       'weights-as': { type: 'string', default: 'bytes' },
       checkpoint: { type: 'string' },
+      dtype: { type: 'string', default: 'fp32' },
     },
   });
   const { runtime, layout } = values;
@@ -89,7 +91,9 @@ export async function runBenchMemory(argv: string[]): Promise<number> {
   if (layout !== 'ranges' && layout !== 'whole-file') throw new CliError('--layout must be ranges or whole-file', 2);
   if (weightsAs !== 'bytes' && weightsAs !== 'path' && weightsAs !== 'reader')
     throw new CliError('--weights-as must be bytes, path or reader', 2);
-  const file = values.checkpoint ? resolve(values.checkpoint) : (await ensureRandomCheckpoint({ log })).file;
+  const dtype = ({ fp32: 'F32', fp16: 'F16', q8: 'Q8' } as const)[values.dtype as 'fp32'];
+  if (!dtype) throw new CliError('--dtype must be fp32, fp16 or q8', 2);
+  const file = values.checkpoint ? resolve(values.checkpoint) : (await ensureRandomCheckpoint({ dtype, log })).file;
   await run(file, runtime, layout, weightsAs);
   return 0;
 }

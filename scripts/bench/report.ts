@@ -54,6 +54,15 @@ export interface BenchReport {
    * (same rounds, same machine load); absent in reports from before alternation.
    */
   pairedBaseline?: Record<string, PairBenchResult[]>;
+  /**
+   * int8 rows (the checkpoint's q8 copy): each stepped in the same rounds as onnxruntime-node and as the fp32 row it
+   * is compared with (absent in reports from before int8 rows).
+   */
+  int8?: BackendBenchRun[];
+  /** Per int8 row id: its fp32 counterpart's pairs from those same rounds. */
+  int8Reference?: Record<string, PairBenchResult[]>;
+  /** How the int8 file was made. */
+  int8Source?: string | null;
   /** fp16 checkpoint loaded with fp32 compute (cast at load): session creation and memory only. */
   fp16: BackendBenchRun[];
   fp16Source: string | null;
@@ -73,7 +82,7 @@ const STAGE_COLUMNS: [BenchStage, string][] = [
   ['pair', 'Whole pair'],
 ];
 
-const BASELINE_ID = 'node-cpu';
+export const BASELINE_ID = 'node-cpu';
 
 function resultFor(run: BackendBenchRun, mode: number): PairBenchResult | undefined {
   return run.results.find((r) => r.mode === mode);
@@ -155,6 +164,78 @@ function ratioTable(report: BenchReport): string[] {
     }
   }
   return any ? [...lines, ''] : [];
+}
+
+/** The fp32 row an int8 row is compared with: onnxruntime-node's for its int8 row, else the same id without -q8. */
+export function int8Counterpart(
+  report: Pick<BenchReport, 'backends'>,
+  run: BackendBenchRun,
+): BackendBenchRun | undefined {
+  const id = run.id === `${BASELINE_ID}-q8` ? BASELINE_ID : run.id.replace(/-q8$/, '');
+  return report.backends.find((b) => b.id === id);
+}
+
+/** Median whole pair of an int8 row over its fp32 counterpart's median from the same rounds; NaN when missing. */
+export function int8Ratio(
+  report: Pick<BenchReport, 'int8Reference'>,
+  run: BackendBenchRun,
+  mode: number,
+  stage: BenchStage = 'pair',
+): number {
+  const a = resultFor(run, mode)?.stages[stage].medianMs;
+  const b = report.int8Reference?.[run.id]?.find((r) => r.mode === mode)?.stages[stage].medianMs;
+  return a !== undefined && b !== undefined && b > 0 ? a / b : NaN;
+}
+
+/** Issue 15's target for int8 in Chromium WASM: the pair in at most half the fp32 time. */
+export const INT8_CHROMIUM_TARGET = 0.5;
+
+function int8Table(report: BenchReport): string[] {
+  const rows = report.int8 ?? [];
+  if (rows.length === 0) return [];
+  const lines = [
+    '### int8 weights (q8 copy) vs fp32',
+    '',
+    `The int8 file (${report.int8Source ?? 'unknown source'}): encoder and decoder Linear weights int8 per output channel (com.microsoft DynamicQuantizeMatMul), the rest fp32. Each int8 backend ran in the same alternating rounds as its fp32 counterpart and onnxruntime-node; "int8 / fp32" uses the fp32 pairs of those rounds. Target for Chromium WASM: <= ${INT8_CHROMIUM_TARGET.toFixed(2)}x.`,
+    '',
+    row([
+      'Backend',
+      'Input',
+      'Pair int8',
+      'Pair fp32 (same rounds)',
+      'int8 / fp32',
+      'int8 vs node fp32',
+      'Session create int8 / fp32',
+      'Peak memory int8 / fp32',
+    ]),
+    row(Array(8).fill('---')),
+  ];
+  for (const mode of report.options.modes) {
+    for (const run of rows) {
+      const r = resultFor(run, mode);
+      if (!r) continue;
+      const fp32 = int8Counterpart(report, run);
+      const ref = report.int8Reference?.[run.id]?.find((x) => x.mode === mode);
+      const ratio = int8Ratio(report, run, mode);
+      const target =
+        run.runtime === 'onnxruntime-web' && Number.isFinite(ratio)
+          ? ` (${ratio <= INT8_CHROMIUM_TARGET ? 'meets' : 'misses'} <= ${INT8_CHROMIUM_TARGET.toFixed(2)}x)`
+          : '';
+      lines.push(
+        row([
+          run.label,
+          sizeLabel(r.inputShape),
+          formatMs(r.stages.pair.medianMs),
+          ref ? formatMs(ref.stages.pair.medianMs) : '–',
+          `${formatRatio(ratio)}${target}`,
+          formatRatio(ratioToNode(report, run, mode, 'pair')),
+          `${formatMs(run.sessionCreateMs)} / ${fp32 ? formatMs(fp32.sessionCreateMs) : '–'}`,
+          `${mib(run.peakMemoryMb)} / ${fp32 ? mib(fp32.peakMemoryMb) : '–'} ${memoryKind(run)}`.trim(),
+        ]),
+      );
+    }
+  }
+  return [...lines, ''];
 }
 
 function fp16Table(report: BenchReport): string[] {
@@ -239,7 +320,7 @@ export function machineLine(m: MachineInfo): string {
   ].join(', ');
 }
 
-/** The stage tables, ratios, fp16 and video rows (no title); `short` keeps only the stage and video tables (for the README). */
+/** The stage tables, ratios, int8, fp16 and video rows (no title); `short` keeps only the stage, int8 and video tables (for the README). */
 export function renderTables(report: BenchReport, options: { short?: boolean } = {}): string {
   const lines: string[] = [];
   for (const mode of report.options.modes) lines.push(...stageTable(report, mode));
@@ -251,6 +332,7 @@ export function renderTables(report: BenchReport, options: { short?: boolean } =
       ...ratios,
     );
   }
+  lines.push(...int8Table(report));
   if (!options.short) lines.push(...fp16Table(report));
   lines.push(...videoTable(report));
   return lines.join('\n');
@@ -271,7 +353,7 @@ export function renderMarkdown(report: BenchReport): string {
         ? 'onnxruntime-node stays loaded; every other backend ran alternately with it, pair by pair (order swapped each round), and its ratio uses the onnxruntime-node pairs of those same rounds, so load from other jobs hits both sides alike. The onnxruntime-node row is the median of all its pairs.'
         : 'Backends ran one after the other.'),
     "- Stages: preprocess = decode + resize/crop/normalise of one image; encoder = one image; decoder + head = both decoder streams and both pose heads; SVD + motion avg. = both heads' 3x3 SVDs and one two-view motion averaging; whole pair = two preprocesses, two encodes, the decode and the poses.",
-    "- Memory: RSS = the process's peak resident set (VmHWM), one process per Node backend; tree PSS = peak summed PSS of all Chromium processes (browser, renderer, GPU, utility), which includes an idle page's share (see the JSON).",
+    "- Memory: RSS = the process's peak resident set (VmHWM), one process per Node backend (onnxruntime-node maps the weights file: its pages count in RSS); tree PSS = peak summed PSS of all Chromium processes (browser, renderer, GPU, utility), which includes an idle page's share (see the JSON).",
     '',
     renderTables(report),
     ...(failed.length || report.errors.length

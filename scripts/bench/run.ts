@@ -21,12 +21,19 @@ import {
 import type { BenchConfig } from '../../web/bench/protocol.ts';
 import { CliError } from '../cli-support.ts';
 import { startChromiumHost, type ChromiumHost } from './chromium.ts';
-import { fp16CopyOf } from '../../src/weights/fp16-copy-node.ts';
+import { fp16CopyOf, q8CopyOf } from '../../src/weights/fp16-copy-node.ts';
 import { checkOfficialLayout, ensureRandomCheckpoint } from './checkpoint.ts';
 import { machineInfo } from './machine.ts';
 import { startNodeBackend, type SteppedBackend } from './stepped.ts';
 import { BENCH_USAGE } from './usage.ts';
-import { renderMarkdown, renderTables, machineLine, type BenchReport, type VideoBenchRow } from './report.ts';
+import {
+  BASELINE_ID,
+  renderMarkdown,
+  renderTables,
+  machineLine,
+  type BenchReport,
+  type VideoBenchRow,
+} from './report.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
 
 const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
@@ -41,6 +48,10 @@ interface Options {
   threads: number;
   chromiumThreads: number[];
   fp16: boolean;
+  /** int8 (q8) rows: onnxruntime-node and Chromium WASM on the checkpoint's int8 copy. */
+  int8: boolean;
+  /** Only the int8 rows and the fp32 rows they are compared with. */
+  int8Only: boolean;
   video: boolean;
   videoQueries: number;
   videoRounds: number;
@@ -73,6 +84,8 @@ export function parseBenchArgs(argv: string[], cores = cpus().length): Options {
         threads: { type: 'string' },
         'chromium-threads': { type: 'string' },
         'no-fp16': { type: 'boolean', default: false },
+        'no-int8': { type: 'boolean', default: false },
+        'int8-only': { type: 'boolean', default: false },
         'no-video': { type: 'boolean', default: false },
         'video-queries': { type: 'string' },
         'video-rounds': { type: 'string' },
@@ -109,6 +122,8 @@ export function parseBenchArgs(argv: string[], cores = cpus().length): Options {
     threads: values.threads ? positiveInt('threads', values.threads) : cores,
     chromiumThreads,
     fp16: !values['no-fp16'] && !quick,
+    int8: !values['no-int8'] || values['int8-only'],
+    int8Only: values['int8-only'],
     video: !values['no-video'],
     videoQueries: positiveInt('video-queries', values['video-queries'] ?? (quick ? '2' : '3')),
     videoRounds: positiveInt('video-rounds', values['video-rounds'] ?? (quick ? '1' : '2')),
@@ -184,6 +199,13 @@ export class Samples {
         };
       });
   }
+}
+
+/** The int8 copy of the benchmark checkpoint: the random one's (made once in the bench folder) or a q8CopyOf. */
+async function int8Checkpoint(checkpoint: string, o: Options): Promise<{ file: string; how: string }> {
+  if (!o.checkpoint) return ensureRandomCheckpoint({ dtype: 'Q8', log });
+  const source = { weightsPath: checkpoint, configJson: null, label: checkpoint, notice: null };
+  return { file: (await q8CopyOf(source)).weightsPath, how: `int8 copy of ${checkpoint} (q8CopyOf)` };
 }
 
 const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
@@ -301,35 +323,72 @@ export async function runBench(argv: string[]): Promise<number> {
     machine.chromium = `Chromium ${b.browserVersion}`;
     return b;
   };
-  const contenders: { id: string; label: string; open: () => Promise<SteppedBackend> }[] = [];
-  if (o.backends.includes('wasm')) {
+  // Each contender is one or more backends held open together and stepped round-robin with onnxruntime-node, so
+  // that the load of a shared machine hits every side of each ratio alike. An int8 member's reference is the fp32
+  // backend it names, from the same rounds ('node-cpu': onnxruntime-node itself).
+  interface Member {
+    id: string;
+    label: string;
+    open: () => Promise<SteppedBackend>;
+    int8Of?: string;
+  }
+  const contenders: { label: string; members: Member[] }[] = [];
+  const q8File = o.int8 ? await attempt('int8 checkpoint', () => int8Checkpoint(checkpoint, o)) : null;
+  if (q8File) weightFiles.set('q8.safetensors', q8File.file);
+  if (o.backends.includes('wasm') && !o.int8Only) {
     contenders.push({
-      id: 'node-wasm',
       label: 'onnxruntime-web WASM (Node)',
-      open: () =>
-        startNodeBackend({
-          ...nodeOpts,
-          which: 'web',
-          checkpoint,
+      members: [
+        {
           id: 'node-wasm',
           label: 'onnxruntime-web WASM (Node)',
-        }),
+          open: () =>
+            startNodeBackend({
+              ...nodeOpts,
+              which: 'web',
+              checkpoint,
+              id: 'node-wasm',
+              label: 'onnxruntime-web WASM (Node)',
+            }),
+        },
+      ],
     });
   }
   if (o.backends.includes('chromium')) {
-    for (const t of o.chromiumThreads) {
+    o.chromiumThreads.forEach((t, i) => {
       const c = chromiumConfig(t);
-      contenders.push({ id: c.id, label: c.label, open: () => openChromium(c, 'fp32.safetensors') });
-    }
+      const members: Member[] = [{ id: c.id, label: c.label, open: () => openChromium(c, 'fp32.safetensors') }];
+      // int8 beside the first thread count's fp32 row: both pages open, stepped in the same rounds.
+      if (i === 0 && q8File) {
+        const q = { ...c, id: `${c.id}-q8`, label: `${c.label}, int8` };
+        members.push({ id: q.id, label: q.label, open: () => openChromium(q, 'q8.safetensors'), int8Of: c.id });
+      }
+      if (i === 0 || !o.int8Only) contenders.push({ label: members.map((m) => m.label).join(' + '), members });
+    });
+  }
+  if (o.backends.includes('node') && q8File) {
+    const label = 'onnxruntime-node CPU, int8';
+    contenders.push({
+      label,
+      members: [
+        {
+          id: 'node-cpu-q8',
+          label,
+          int8Of: BASELINE_ID,
+          open: () =>
+            startNodeBackend({ ...nodeOpts, which: 'node', checkpoint: q8File.file, id: 'node-cpu-q8', label }),
+        },
+      ],
+    });
   }
 
-  // fp32: onnxruntime-node stays open; every other backend runs alternately with it, round by round, so that
-  // the load of a shared machine hits both sides of each ratio alike.
   const backends: BackendBenchRun[] = [];
+  const int8: BackendBenchRun[] = [];
   const pairedBaseline: Record<string, PairBenchResult[]> = {};
+  const int8Reference: Record<string, PairBenchResult[]> = {};
   const base = o.backends.includes('node')
     ? await attempt('onnxruntime-node CPU', () =>
-        startNodeBackend({ ...nodeOpts, which: 'node', checkpoint, id: 'node-cpu', label: 'onnxruntime-node CPU' }),
+        startNodeBackend({ ...nodeOpts, which: 'node', checkpoint, id: BASELINE_ID, label: 'onnxruntime-node CPU' }),
       )
     : null;
   const baseSamples = new Samples();
@@ -337,27 +396,32 @@ export async function runBench(argv: string[]): Promise<number> {
     log('== onnxruntime-node CPU: warm-up');
     for (const mode of o.modes) for (let w = 0; w < o.warmup; w++) baseSamples.add(mode, await base.pair(mode), true);
   }
-  const rounds =
-    contenders.length === 0 && base
-      ? [{ id: 'node-cpu', label: 'onnxruntime-node CPU', open: async () => null }]
-      : contenders;
+  const rounds = contenders.length === 0 && base ? [{ label: 'onnxruntime-node CPU', members: [] }] : contenders;
   for (const c of rounds) {
-    log(base && c.id !== 'node-cpu' ? `== ${c.label}, alternating with onnxruntime-node CPU` : `== ${c.label}`);
-    const x = c.id === 'node-cpu' ? null : await attempt(c.label, c.open);
-    if (c.id !== 'node-cpu' && !x) continue;
-    if (x) log(`  ${x.id}: sessions created in ${(x.sessionCreateMs / 1000).toFixed(1)} s`);
-    const mine = new Samples();
+    log(base && c.members.length ? `== ${c.label}, alternating with onnxruntime-node CPU` : `== ${c.label}`);
+    const opened: { member: Member; backend: SteppedBackend; samples: Samples }[] = [];
+    for (const member of c.members) {
+      const x = await attempt(member.label, member.open);
+      if (!x) continue;
+      log(`  ${x.id}: sessions created in ${(x.sessionCreateMs / 1000).toFixed(1)} s`);
+      opened.push({ member, backend: x, samples: new Samples() });
+    }
+    if (c.members.length && !opened.length) continue;
     const theirs = new Samples();
     let failure: string | undefined;
     try {
       for (const mode of o.modes) {
-        if (x) for (let w = 0; w < o.warmup; w++) mine.add(mode, await x.pair(mode), true);
+        for (const { backend: x, samples } of opened)
+          for (let w = 0; w < o.warmup; w++) samples.add(mode, await x.pair(mode), true);
+        const sides = [null, ...opened];
         for (let k = 0; k < o.runs; k++) {
-          const order = k % 2 === 0 ? [x, base] : [base, x];
-          for (const b of order) {
+          // Round-robin, starting one later each round (two sides: the order swaps every round).
+          const order = sides.map((_, i) => sides[(i + k) % sides.length]);
+          for (const side of order) {
+            const b = side ? side.backend : base;
             if (!b) continue;
             const r = await b.pair(mode);
-            (b === base ? theirs : mine).add(mode, r, false);
+            (side ? side.samples : theirs).add(mode, r, false);
             log(`  ${b.id} ${mode}: round ${k + 1}/${o.runs}: pair ${(r.timings.pairMs / 1000).toFixed(2)} s`);
           }
         }
@@ -368,23 +432,29 @@ export async function runBench(argv: string[]): Promise<number> {
     }
     for (const mode of o.modes)
       for (const t of theirs.timed(mode)) baseSamples.add(mode, { timings: t, finite: theirs.finite }, false);
-    if (!x) continue;
-    const end = failure ? (x.kill(), null) : await attempt(`${c.label} (finish)`, () => x.finish());
-    backends.push({
-      id: x.id,
-      label: x.label,
-      runtime: x.runtime,
-      backend: x.backend,
-      computeType: 'float32',
-      weightDtypes: end?.weightDtypes ?? x.weightDtypes,
-      threads: x.threads,
-      sessionCreateMs: x.sessionCreateMs,
-      peakMemoryMb: end?.peakMemoryMb ?? null,
-      memoryNote: end?.memoryNote ?? 'not measured',
-      results: mine.results(o.modes, o.warmup),
-      ...(failure ? { error: failure } : {}),
-    });
-    if (base) pairedBaseline[x.id] = theirs.results(o.modes, 0);
+    for (const { member, backend: x, samples } of opened) {
+      const end = failure ? (x.kill(), null) : await attempt(`${member.label} (finish)`, () => x.finish());
+      const row: BackendBenchRun = {
+        id: x.id,
+        label: x.label,
+        runtime: x.runtime,
+        backend: x.backend,
+        computeType: 'float32',
+        weightDtypes: end?.weightDtypes ?? x.weightDtypes,
+        threads: x.threads,
+        sessionCreateMs: x.sessionCreateMs,
+        peakMemoryMb: end?.peakMemoryMb ?? null,
+        memoryNote: end?.memoryNote ?? 'not measured',
+        results: samples.results(o.modes, o.warmup),
+        ...(failure ? { error: failure } : {}),
+      };
+      (member.int8Of ? int8 : backends).push(row);
+      if (base) pairedBaseline[x.id] = theirs.results(o.modes, 0);
+      if (member.int8Of) {
+        const ref = member.int8Of === BASELINE_ID ? theirs : opened.find((m) => m.member.id === member.int8Of)?.samples;
+        if (ref) int8Reference[x.id] = ref.results(o.modes, 0);
+      }
+    }
   }
   if (base) {
     const end = await attempt('onnxruntime-node CPU (finish)', () => base.finish());
@@ -406,7 +476,7 @@ export async function runBench(argv: string[]): Promise<number> {
   // fp16 checkpoint with fp32 compute (cast folded at load): session creation and memory, one backend at a time.
   const fp16: BackendBenchRun[] = [];
   let fp16Source: string | null = null;
-  if (o.fp16) {
+  if (o.fp16 && !o.int8Only) {
     log('== fp16 checkpoint, upcast at load');
     const made = await attempt('fp16 checkpoint', async () => {
       if (!o.checkpoint) return ensureRandomCheckpoint({ dtype: 'F16', log });
@@ -469,7 +539,7 @@ export async function runBench(argv: string[]): Promise<number> {
   await (host as ChromiumHost | null)?.close();
 
   const video: VideoBenchRow[] = [];
-  if (o.video) {
+  if (o.video && !o.int8Only) {
     for (const mode of o.modes) {
       log(`== video localization ${mode}, onnxruntime-node CPU`);
       const r = await attempt(`video ${mode}`, () => videoRow(checkpoint, mode, o));
@@ -496,6 +566,9 @@ export async function runBench(argv: string[]): Promise<number> {
     },
     backends,
     pairedBaseline,
+    int8,
+    int8Reference,
+    int8Source: q8File?.how ?? null,
     fp16,
     fp16Source,
     video,

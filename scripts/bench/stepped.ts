@@ -30,6 +30,8 @@ type ChildMessage =
       weightDtypes: string[];
       runtime: 'onnxruntime-node' | 'onnxruntime-web';
       backend: 'cpu' | 'wasm';
+      /** How the weights reached the sessions (loadModelNode). */
+      weightsVia?: string;
     }
   | { type: 'pair'; timings: PairRunTimings; finite: boolean }
   | { type: 'done'; peakMemoryMb: number }
@@ -115,7 +117,11 @@ export function startNodeBackend(o: NodeBackendOptions): Promise<SteppedBackend>
         async finish() {
           const m = await ask({ op: 'finish' });
           if (m.type !== 'done') throw new Error(`${o.label}: unexpected ${m.type}`);
-          return { peakMemoryMb: m.peakMemoryMb, memoryNote: 'process peak RSS (VmHWM)' };
+          const via =
+            ready.weightsVia === 'hard-link'
+              ? 'graphs by path, weights hard-linked and mapped'
+              : 'weights read by byte ranges';
+          return { peakMemoryMb: m.peakMemoryMb, memoryNote: `process peak RSS (VmHWM; ${via})` };
         },
         kill() {
           child.kill();

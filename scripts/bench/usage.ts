@@ -25,9 +25,12 @@ ${CHECKPOINT_NOTE}
 Times the pipeline stages (preprocess, encoder, decoder + head, SVD + motion averaging, whole pair) of the
 full-size Reloc3r architecture with random weights (official key layout; generated once into
 $RELOC3R_BENCH_DIR, default <tmp>/reloc3r-bench), side by side: onnxruntime-node CPU, onnxruntime-web WASM in
-Node, Chromium WASM (headless /usr/bin/chromium, the app's web/bench.html page, weights by URL). Also the fp16
-checkpoint's load time and memory, and video frames/s with and without the keyframe token cache. Writes
-results/bench-<date>.md and .json and prints the markdown. Takes 15-25 min on 2 cores with the defaults.
+Node, Chromium WASM (headless /usr/bin/chromium, the app's web/bench.html page, weights by URL). int8 rows:
+the checkpoint's q8 copy on onnxruntime-node and on Chromium WASM (first --chromium-threads count), each stepped
+in the same rounds as its fp32 row and onnxruntime-node, with its int8/fp32 ratio, session creation and peak
+memory. Also the fp16 checkpoint's load time and memory, and video frames/s with and without the keyframe token
+cache. Writes results/bench-<date>.md and .json and prints the markdown. Takes 25-40 min on 2 cores with the
+defaults.
 
   --res 224,512          input sizes (224 = 224x224, 512 = 512x384)          default 224,512
   --backends LIST        node,wasm,chromium                                    default all three
@@ -36,6 +39,8 @@ results/bench-<date>.md and .json and prints the markdown. Takes 15-25 min on 2 
   --threads N            onnxruntime-node / Node WASM threads                  default: logical cores
   --chromium-threads L   Chromium WASM thread counts, one row each            default: cores and the app's choice
   --no-fp16              skip the fp16-checkpoint load rows
+  --no-int8              skip the int8 (q8) rows
+  --int8-only            only the int8 rows and the fp32 rows they are compared with (no fp16, video, Node WASM)
   --no-video             skip the video frames/s rows
   --video-queries N      query frames per localize run                         default 3
   --video-rounds N       localize rounds (cached and naive each)               default 2
@@ -87,4 +92,5 @@ ${CHECKPOINT_NOTE}
   --weights-as bytes|path|reader the file in memory, its path (ORT reads it; onnxruntime-node: each graph
                                  written to a temp folder beside a hard link to it, as the CLI loads), or a
                                  byte source                                               default bytes
+  --dtype fp32|fp16|q8           the random checkpoint or its fp16 / int8 copy (made once)    default fp32
   --checkpoint FILE              a full-size checkpoint instead of the random one`;

@@ -6,7 +6,14 @@ import {
   type PairRunTimings,
 } from '../../../src/bench/stages.ts';
 import type { MachineInfo } from '../../../scripts/bench/machine.ts';
-import { ratioToNode, renderMarkdown, renderTables, type BenchReport } from '../../../scripts/bench/report.ts';
+import {
+  int8Counterpart,
+  int8Ratio,
+  ratioToNode,
+  renderMarkdown,
+  renderTables,
+  type BenchReport,
+} from '../../../scripts/bench/report.ts';
 import { parseBenchArgs, readmeSection, Samples } from '../../../scripts/bench/run.ts';
 
 /** A result whose every run has the given stage times (so every median is that time). */
@@ -207,6 +214,53 @@ describe('Samples', () => {
   });
 });
 
+describe('int8 rows', () => {
+  // Chromium int8 ran 3x faster than Chromium fp32 did in the same rounds (fp32 there: factor 6, busier than its
+  // own row's factor 5); onnxruntime-node int8 at 0.6x of the node fp32 pairs of its rounds.
+  const chromiumQ8 = backend('chromium-wasm-1t-q8', 'Chromium WASM, 1 thread, int8', 2, {
+    weightDtypes: ['F32', 'I8'],
+    sessionCreateMs: 9000,
+    peakMemoryMb: 1400,
+    memoryNote: 'Chromium process tree peak PSS',
+  });
+  const nodeQ8 = backend('node-cpu-q8', 'onnxruntime-node CPU, int8', 0.6, {
+    runtime: 'onnxruntime-node',
+    backend: 'cpu',
+    peakMemoryMb: 650,
+  });
+  const withInt8: BenchReport = {
+    ...report,
+    int8: [chromiumQ8, nodeQ8],
+    int8Reference: {
+      'chromium-wasm-1t-q8': [backend('x', 'x', 6).results[0]],
+      'node-cpu-q8': [backend('x', 'x', 1).results[0], backend('x', 'x', 1).results[1]],
+    },
+    int8Source: 'convertCheckpointToQ8 of the random checkpoint',
+  };
+
+  it('compares each int8 row with the fp32 pairs of its own rounds and finds its fp32 row', () => {
+    expect(int8Ratio(withInt8, chromiumQ8, 224)).toBeCloseTo(1 / 3, 12);
+    expect(int8Ratio(withInt8, chromiumQ8, 512)).toBeNaN();
+    expect(int8Ratio(withInt8, nodeQ8, 512)).toBeCloseTo(0.6, 12);
+    expect(int8Counterpart(withInt8, chromiumQ8)?.id).toBe('chromium-wasm-1t');
+    expect(int8Counterpart(withInt8, nodeQ8)?.id).toBe('node-cpu');
+  });
+
+  it('renders a table with the ratio, the Chromium target, session creation and memory beside fp32', () => {
+    const md = renderMarkdown(withInt8);
+    expect(md).toContain('### int8 weights (q8 copy) vs fp32');
+    expect(md).toContain(
+      '| Chromium WASM, 1 thread, int8 | 224x224 | 5800 ms | 17.4 s | 0.33x (meets <= 0.50x) | 2.00x | 9000 ms / 20.0 s | 1400 MiB / 4600 MiB tree PSS |',
+    );
+    expect(md).toContain(
+      '| onnxruntime-node CPU, int8 | 512x384 | 6660 ms | 11.1 s | 0.60x | 0.60x | 2400 ms / 4000 ms | 650 MiB / 2500 MiB RSS |',
+    );
+    expect(readmeSection(withInt8, 'results/x.md')).toContain('#### int8 weights (q8 copy) vs fp32');
+    expect(md).not.toMatch(/NaN|undefined/);
+    expect(renderMarkdown(report)).not.toContain('int8');
+  });
+});
+
 describe('readmeSection', () => {
   it('is delimited by markers and embeds the tables one heading level down', () => {
     const s = readmeSection(report, 'results/bench-2026-12-13.md');
@@ -240,6 +294,9 @@ describe('parseBenchArgs', () => {
       quick: false,
     });
     expect(parseBenchArgs([], 8).chromiumThreads).toEqual([8, 4]);
+    expect(parseBenchArgs([], 2)).toMatchObject({ int8: true, int8Only: false });
+    expect(parseBenchArgs(['--no-int8'], 2)).toMatchObject({ int8: false, int8Only: false });
+    expect(parseBenchArgs(['--int8-only'], 2)).toMatchObject({ int8: true, int8Only: true });
   });
 
   it('--quick is 224 only, one timed run, no fp16, a short video run; explicit options still win', () => {

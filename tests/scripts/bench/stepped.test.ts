@@ -9,9 +9,9 @@ const images = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-offic
 );
 
 describe.each([
-  ['node', 'onnxruntime-node', 'cpu'],
-  ['web', 'onnxruntime-web', 'wasm'],
-] as const)('startNodeBackend (%s)', (which, runtime, backend) => {
+  ['node', 'onnxruntime-node', 'cpu', 'graphs by path, weights hard-linked and mapped'],
+  ['web', 'onnxruntime-web', 'wasm', 'weights read by byte ranges'],
+] as const)('startNodeBackend (%s)', (which, runtime, backend, weightsNote) => {
   it('creates the sessions in a child process, runs one pair per call at either size, and reports its peak RSS', async () => {
     const lines: string[] = [];
     const b = await startNodeBackend({
@@ -35,7 +35,7 @@ describe.each([
       expect(p512.timings.inputShape).toEqual([384, 512]);
       expect(p512.timings.encoderMs).toHaveLength(2);
       const end = await b.finish();
-      expect(end.memoryNote).toBe('process peak RSS (VmHWM)');
+      expect(end.memoryNote).toBe(`process peak RSS (VmHWM; ${weightsNote})`);
       expect(end.peakMemoryMb).toBeGreaterThan(50);
       expect(lines.some((l) => l.includes('sessions created'))).toBe(true);
     } finally {
