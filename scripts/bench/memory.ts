@@ -91,7 +91,11 @@ export async function runBenchMemory(argv: string[]): Promise<number> {
   if (layout !== 'ranges' && layout !== 'whole-file') throw new CliError('--layout must be ranges or whole-file', 2);
   if (weightsAs !== 'bytes' && weightsAs !== 'path' && weightsAs !== 'reader')
     throw new CliError('--weights-as must be bytes, path or reader', 2);
-  const dtype = ({ fp32: 'F32', fp16: 'F16', q8: 'Q8' } as const)[values.dtype as 'fp32'];
+  const dtype = new Map([
+    ['fp32', 'F32'],
+    ['fp16', 'F16'],
+    ['q8', 'Q8'],
+  ] as const).get(values.dtype as 'fp32');
   if (!dtype) throw new CliError('--dtype must be fp32, fp16 or q8', 2);
   const file = values.checkpoint ? resolve(values.checkpoint) : (await ensureRandomCheckpoint({ dtype, log })).file;
   await run(file, runtime, layout, weightsAs);

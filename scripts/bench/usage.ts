@@ -11,10 +11,12 @@ export const BENCH_SUBCOMMANDS = `Subcommands:
   stages      (default) each pipeline stage, side by side on every backend; writes results/
   localize    video localization frames/s, keyframe token cache vs naive
   full-size   the full-size model end to end on every runtime, fp32 and fp16, with peak memory
-  memory      peak memory of one runtime / weight layout, one JSON line`;
+  memory      peak memory of one runtime / weight layout, one JSON line
+  q8-deviation  how far int8 (q8) weights move the poses from fp32, per golden case
+  int8-matmul   matmul micro-benchmark: fp32 vs three int8 forms, GFLOP/s`;
 
 export const BENCH_USAGE = `reloc3r bench [stages] [options]          (npm run bench -- [options])
-reloc3r bench localize|full-size|memory [options]   (reloc3r bench SUBCOMMAND --help)
+reloc3r bench localize|full-size|memory|q8-deviation|int8-matmul [options]   (reloc3r bench SUBCOMMAND --help)
 
 ${BENCH_SUBCOMMANDS}
 
@@ -94,3 +96,30 @@ ${CHECKPOINT_NOTE}
                                  byte source                                               default bytes
   --dtype fp32|fp16|q8           the random checkpoint or its fp16 / int8 copy (made once)    default fp32
   --checkpoint FILE              a full-size checkpoint instead of the random one`;
+
+export const BENCH_Q8_DEVIATION_USAGE = `reloc3r bench q8-deviation --model FILE [options]
+
+How far the int8 (q8) weights move the pose from fp32: converts the checkpoint to q8 (streaming, into a temp
+folder), runs the golden reloc3r-small input tensors through both (one model loaded at a time) and prints per
+case the rotation and translation-direction angles between fp32 and q8 for both heads, in degrees. Any
+checkpoint with patch size 16 (the golden small model, the random full-size one); a config.json beside it gives
+the architecture. Random or small weights say nothing certain about trained ones.
+
+  --model FILE           the fp32 checkpoint (required)
+  --runtime node|web     onnxruntime-node CPU or onnxruntime-web WASM in Node        default node
+  --threads N            threads                                                    default: the runtime's
+  --cases LIST           golden cases, comma-separated                              default all
+  --rounds N             also time the first case's whole pair, fp32 and q8 both loaded, N alternating rounds
+  --json                 print one JSON object`;
+
+export const BENCH_INT8_MATMUL_USAGE = `reloc3r bench int8-matmul [options]
+
+A chain of ViT-L MLP matmuls ([N x 1024] x [1024 x 4096], then back), built four ways and timed in alternating
+rounds: fp32 Gemm, com.microsoft DynamicQuantizeMatMul, DynamicQuantizeLinear + MatMulInteger + scale, and
+weight-only QDQ. Prints the median ms, GFLOP/s (fp32-equivalent), the speed vs fp32 and each form's error.
+
+  --tokens N             rows of the activations (196 = one 224 image)              default 196
+  --pairs N              MLP pairs in the chain                                      default 2
+  --rounds N             timed rounds                                                default 5
+  --threads N            threads                                                     default 1
+  --runtime web|node     onnxruntime-web WASM in Node or onnxruntime-node CPU        default web`;

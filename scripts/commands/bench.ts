@@ -1,5 +1,12 @@
 import { CliError, type CliCommand } from '../cli-support.ts';
-import { BENCH_FULL_SIZE_USAGE, BENCH_LOCALIZE_USAGE, BENCH_MEMORY_USAGE, BENCH_USAGE } from '../bench/usage.ts';
+import {
+  BENCH_FULL_SIZE_USAGE,
+  BENCH_INT8_MATMUL_USAGE,
+  BENCH_LOCALIZE_USAGE,
+  BENCH_MEMORY_USAGE,
+  BENCH_Q8_DEVIATION_USAGE,
+  BENCH_USAGE,
+} from '../bench/usage.ts';
 
 interface Subcommand {
   usage: string;
@@ -18,6 +25,14 @@ const SUBCOMMANDS: Readonly<Record<string, Subcommand>> = {
     run: async (argv) => (await import('../bench/full-size.ts')).runBenchFullSize(argv),
   },
   memory: { usage: BENCH_MEMORY_USAGE, run: async (argv) => (await import('../bench/memory.ts')).runBenchMemory(argv) },
+  'q8-deviation': {
+    usage: BENCH_Q8_DEVIATION_USAGE,
+    run: async (argv) => (await import('../bench/q8-deviation.ts')).runBenchQ8Deviation(argv),
+  },
+  'int8-matmul': {
+    usage: BENCH_INT8_MATMUL_USAGE,
+    run: async (argv) => (await import('../bench/int8-matmul.ts')).runBenchInt8Matmul(argv),
+  },
 };
 
 /** The subcommand named first (a word, not an option), else `stages`; and the arguments after it. */
@@ -33,10 +48,11 @@ function pick(argv: string[]): { sub: Subcommand; rest: string[] } {
   return { sub, rest };
 }
 
-/** `reloc3r bench [stages|localize|full-size|memory]` (= `npm run bench`): the measurement entry points. */
+/** `reloc3r bench [stages|localize|full-size|memory|q8-deviation|int8-matmul]` (= `npm run bench`): the measurement entry points. */
 export const command: CliCommand = {
   name: 'bench',
-  summary: 'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory',
+  summary:
+    'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory, int8 deviation and matmuls',
   usage: BENCH_USAGE,
   usageFor(argv) {
     return pick(argv).sub.usage;

@@ -144,7 +144,7 @@ export class NetBuilder {
   /**
    * nn.Linear on [N, in]: Gemm(x, W[out,in], b, transB=1). With an int8 weight (q8 file: [in, out] + per-column
    * scale): com.microsoft DynamicQuantizeMatMul, which quantizes x to uint8 per tensor at run time and computes
-   * in integers, float32 in and out (the fastest int8 form in onnxruntime-web WASM, scripts/bench-int8-matmul.ts).
+   * in integers, float32 in and out (the fastest int8 form in onnxruntime-web WASM, `reloc3r bench int8-matmul`).
    */
   linear(x: string, name: string): string {
     const key = `${name}.weight`;

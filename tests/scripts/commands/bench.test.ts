@@ -9,6 +9,8 @@ describe('reloc3r bench', () => {
     [['localize'], 'reloc3r bench localize [options]\n'],
     [['full-size'], 'reloc3r bench full-size [options]\n'],
     [['memory'], 'reloc3r bench memory [options]\n'],
+    [['q8-deviation'], 'reloc3r bench q8-deviation --model FILE [options]\n'],
+    [['int8-matmul'], 'reloc3r bench int8-matmul [options]\n'],
   ])('bench %j --help prints that subcommand usage', async (args, start) => {
     const r = await runCli('bench', ...args, '--help');
     expect(r.status).toBe(0);
@@ -18,7 +20,7 @@ describe('reloc3r bench', () => {
 
   it('the default help lists every subcommand', async () => {
     const r = await runCli('bench', '--help');
-    for (const sub of ['stages', 'localize', 'full-size', 'memory'])
+    for (const sub of ['stages', 'localize', 'full-size', 'memory', 'q8-deviation', 'int8-matmul'])
       expect(r.stdout).toMatch(new RegExp(`^  ${sub} `, 'm'));
   });
 
@@ -34,6 +36,11 @@ describe('reloc3r bench', () => {
     [['localize', '--res', '300'], /--res 224 or 512/],
     [['memory', '--runtime', 'gpu'], /--runtime must be node or web/],
     [['memory', '--bogus'], /Unknown option '--bogus'.*see reloc3r bench memory --help/],
+    [['memory', '--dtype', 'int4'], /--dtype must be fp32, fp16 or q8/],
+    [['q8-deviation'], /--model PATH is required/],
+    [['q8-deviation', '--model', 'x', '--runtime', 'gpu'], /--runtime must be node or web/],
+    [['int8-matmul', '--rounds', '0'], /--rounds must be a positive integer/],
+    [['int8-matmul', '--runtime', 'gpu'], /--runtime must be web or node/],
   ])('bench %j refuses bad options before any work, exit 2', async (args, message) => {
     const r = await runCli('bench', ...args);
     expect(r.status).toBe(2);
