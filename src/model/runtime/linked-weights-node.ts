@@ -16,7 +16,7 @@ export interface LinkFs {
   link(existingPath: string, newPath: string): Promise<void>;
 }
 
-/** No hard link could be made: the caller falls back to handing over the bytes. */
+/** No hard link (or no temp folder for it) could be made: the caller falls back to handing over the bytes. */
 export class LinkUnavailableError extends Error {
   override name = 'LinkUnavailableError';
 }
@@ -37,16 +37,19 @@ async function sameDevice(a: string, b: string): Promise<boolean> {
 
 async function makeTempDir(weightsPath: string, tmpParent: string | undefined): Promise<string> {
   const prefix = 'reloc3r-graph-';
-  if (tmpParent) return fsp.mkdtemp(join(tmpParent, prefix));
-  const system = tmpdir();
-  if (!(await sameDevice(system, weightsPath))) {
+  const parent = tmpParent ?? tmpdir();
+  if (!tmpParent && !(await sameDevice(parent, weightsPath))) {
     try {
       return await fsp.mkdtemp(join(dirname(weightsPath), `.${prefix}`));
     } catch {
       // A read-only folder: the system temp folder, where the link fails and the caller reads byte ranges.
     }
   }
-  return fsp.mkdtemp(join(system, prefix));
+  try {
+    return await fsp.mkdtemp(join(parent, prefix));
+  } catch (e) {
+    throw new LinkUnavailableError(`cannot make a temp folder for the graph: ${(e as Error).message}`);
+  }
 }
 
 async function placeBeside(fs: LinkFs, weightsPath: string, linkPath: string): Promise<void> {

@@ -62,6 +62,13 @@ describe('linkedWeightsRuntime', () => {
     expect(await readdir(tmpParent)).toEqual([]);
   });
 
+  it('throws LinkUnavailableError when no temp folder can be made', async () => {
+    const rt = linkedWeightsRuntime(ortNodeRuntime, { tmpParent: join(scratch, 'missing', 'deeper') });
+    await expect(rt.createSession(new Uint8Array(), [{ path: 'w', data: weights }], cpu)).rejects.toBeInstanceOf(
+      LinkUnavailableError,
+    );
+  });
+
   it('refuses bytes and locations that are not plain file names', async () => {
     const rt = linkedWeightsRuntime(ortNodeRuntime, { tmpParent: scratch });
     await expect(rt.createSession(new Uint8Array(), [{ path: 'w', data: new Uint8Array(1) }], cpu)).rejects.toThrow(
