@@ -6,6 +6,7 @@ import {
   BENCH_MEMORY_USAGE,
   BENCH_Q8_DEVIATION_USAGE,
   BENCH_USAGE,
+  BENCH_VISLOC_USAGE,
 } from '../bench/usage.ts';
 
 interface Subcommand {
@@ -25,6 +26,7 @@ const SUBCOMMANDS: Readonly<Record<string, Subcommand>> = {
     run: async (argv) => (await import('../bench/full-size.ts')).runBenchFullSize(argv),
   },
   memory: { usage: BENCH_MEMORY_USAGE, run: async (argv) => (await import('../bench/memory.ts')).runBenchMemory(argv) },
+  visloc: { usage: BENCH_VISLOC_USAGE, run: async (argv) => (await import('../bench/visloc.ts')).runBenchVisloc(argv) },
   'q8-deviation': {
     usage: BENCH_Q8_DEVIATION_USAGE,
     run: async (argv) => (await import('../bench/q8-deviation.ts')).runBenchQ8Deviation(argv),
@@ -48,11 +50,11 @@ function pick(argv: string[]): { sub: Subcommand; rest: string[] } {
   return { sub, rest };
 }
 
-/** `reloc3r bench [stages|localize|full-size|memory|q8-deviation|int8-matmul]` (= `npm run bench`): the measurement entry points. */
+/** `reloc3r bench [stages|localize|full-size|memory|visloc|q8-deviation|int8-matmul]` (= `npm run bench`): the measurement entry points. */
 export const command: CliCommand = {
   name: 'bench',
   summary:
-    'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory, int8 deviation and matmuls',
+    'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory, visloc, int8 deviation and matmuls',
   usage: BENCH_USAGE,
   usageFor(argv) {
     return pick(argv).sub.usage;

@@ -20,8 +20,11 @@ import {
   parseRes,
   parseThreads,
   resolveKeyframeRefs,
+  parseRuntime,
   RES_HELP,
   RES_OPTION,
+  RUNTIME_HELP,
+  RUNTIME_OPTION,
   THREADS_HELP,
   THREADS_OPTION,
 } from '../cli-options.ts';
@@ -34,7 +37,7 @@ import { errorMessage } from '../../src/common/error-message.ts';
 
 const usage = `reloc3r eval --data DIR (--model PATH_OR_URL | --oracle) [options]
        reloc3r eval --visloc --db DB --queries Q (--model M | --oracle) [--pairs FILE [--top K] | --retrieve K]
-                    [--robust] [--res 224|512] [--json]
+                    [--robust] [--res 224|512] [--runtime node|web] [--json]
 
 Relative-pose evaluation as the reference's eval_relpose.py (AUC@5/10/20 of max(rotation, translation-direction)
 error per pair, in percent), or localization against two keyframes with GT database poses.
@@ -59,6 +62,7 @@ ${helpRow('--keyframes I,J', 17, `the two keyframes, with --localize: ${KEYFRAME
   --max-pairs N    evaluate only the first N listed pairs
 ${helpRow('--threads N', 17, THREADS_HELP)}
 ${helpRow('--dtype D', 17, DTYPE_HELP)}
+${helpRow('--runtime R', 17, RUNTIME_HELP)}
   --seed N         the oracle's random seed (default 777)
   --csv PATH       per-pair (or per-frame) errors as CSV
   --plot PATH.svg  error curves (fraction of pairs vs threshold: rotation, translation, max; AUC marked)
@@ -69,7 +73,10 @@ ${helpRow('--dtype D', 17, DTYPE_HELP)}
 Visual localization (--visloc): every posed query (DB itself: the 7 Scenes / Cambridge test split, or each
 database image against the others) is localized as by reloc3r visloc (see its --help for DB, Q and retrieval);
 reports the median centre error (m) and rotation error (deg) of the scene and the share of queries within
-(0.05 m, 5 deg), (0.25 m, 2 deg), (0.5 m, 5 deg), (5 m, 10 deg). --oracle must give 0 error.
+(0.05 m, 5 deg), (0.25 m, 2 deg), (0.5 m, 5 deg), (5 m, 10 deg). --oracle must give 0 error. Also the GT
+rotation and centre distance between each query and the images it used (median and mean).
+  --reference-pairs FILE   also the recall of the images used against FILE's first K per query (K = the
+                           number used), e.g. a list from reloc3r pairs --from-poses
 
 Note: ${CLAMP_NOTE}.`;
 
@@ -100,6 +107,7 @@ export const command: CliCommand = {
       options: {
         ...VISLOC_OPTIONS,
         visloc: { type: 'boolean', default: false },
+        'reference-pairs': { type: 'string' },
         data: { type: 'string' },
         ...MODEL_OPTION,
         ...RES_OPTION,
@@ -109,6 +117,7 @@ export const command: CliCommand = {
         'max-pairs': { type: 'string' },
         ...THREADS_OPTION,
         ...DTYPE_OPTION,
+        ...RUNTIME_OPTION,
         seed: { type: 'string' },
         csv: { type: 'string' },
         plot: { type: 'string' },
@@ -118,7 +127,7 @@ export const command: CliCommand = {
     const v = parsed.values;
     if (v.visloc) {
       if (v.data !== undefined) throw new CliError('--visloc takes --db and --queries, not --data', 2);
-      return evalVisloc(v, v.json);
+      return evalVisloc(v, v.json, v['reference-pairs']);
     }
     for (const flag of [
       'db',
@@ -129,6 +138,7 @@ export const command: CliCommand = {
       'robust',
       'tum-trajectory',
       'tum-images',
+      'reference-pairs',
     ] as const) {
       if (v[flag] !== undefined && v[flag] !== false) throw new CliError(`--${flag} applies to --visloc only`, 2);
     }
@@ -141,6 +151,8 @@ export const command: CliCommand = {
     const numThreads = parseThreads(v.threads);
     const dtype = parseDtype(v.dtype);
     if (v.oracle && dtype !== 'fp32') throw new CliError('--dtype applies to --model, not --oracle', 2);
+    const runtime = parseRuntime(v.runtime);
+    if (v.oracle && runtime !== 'node') throw new CliError('--runtime applies to --model, not --oracle', 2);
     const seed = v.seed === undefined ? 777 : Number(v.seed);
     if (!Number.isInteger(seed) || seed < 0)
       throw new CliError(`--seed must be a non-negative integer, got '${v.seed}'`, 2);
@@ -177,7 +189,7 @@ export const command: CliCommand = {
     const t0 = performance.now();
     const source: PoseSource = v.oracle
       ? oraclePoseSource(seed)
-      : await loadNetworkPoseSource(v.model as string, { res, preprocess, numThreads, dtype });
+      : await loadNetworkPoseSource(v.model as string, { res, preprocess, numThreads, dtype, runtime });
     const settings =
       source.kind === 'oracle' ? `oracle seed ${seed} (no images are read)` : `res ${res}, preprocess ${preprocess}`;
     const header: ReportHeader = { set: ds.name, format: ds.format, source: source.name, settings };

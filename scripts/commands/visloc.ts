@@ -1,15 +1,29 @@
 import { mkdir, writeFile } from 'node:fs/promises';
 import { join } from 'node:path';
+import { writePairsFile } from '../../src/geometry/formats/pairs-file.ts';
 import { NOMINAL_FOV_DEG } from '../../src/geometry/formats/colmap.ts';
 import { vislocColmap, vislocPosesJson, vislocTum } from '../../src/pipeline/visloc-export.ts';
 import { translationOf } from '../../src/geometry/mat4.ts';
 import { overlapProxy, poseError } from '../../src/eval/visloc.ts';
-import type { PreprocessMode } from '../../src/image/preprocess.ts';
 import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
+import {
+  helpRow,
+  MODEL_OPTION,
+  parsePositiveInt,
+  parseRes,
+  parseRuntime,
+  parseThreads,
+  RES_OPTION,
+  RUNTIME_HELP,
+  RUNTIME_OPTION,
+  THREADS_HELP,
+  THREADS_OPTION,
+} from '../cli-options.ts';
 import { runVisloc, type VislocRun } from '../visloc/run-visloc.ts';
 
 const usage = `reloc3r visloc --db DB --queries Q (--model M | --oracle) [--pairs FILE [--top K] | --retrieve K]
-        [--robust] [--res 224|512] [--json] [--tum PATH] [--colmap DIR] [--poses-json PATH] [--threads N]
+        [--robust] [--res 224|512] [--runtime node|web] [--threads N] [--json] [--tum PATH] [--colmap DIR]
+        [--poses-json PATH] [--pairs-out FILE]
 
 Visual localization against a posed database (the paper's top-K protocol): each query is encoded, K database
 images are retrieved, one decoder pass per (database, query) pair gives T_dbFromQuery, and motion averaging
@@ -32,37 +46,29 @@ Retrieval (default: all database images):
   --res          network input: 512 (default) or 224
   --json         one JSON object on stdout: {"queries": [{"name", "camToWorld" (4x4 row-major), "database"
                  (names used, retrieval order), "scores", "inliers", "degenerate", "conditioning",
-                 "maxRayAngleDeg", "timingsMs", and with GT "error" {"t_m", "r_deg"} and "retrievedGt"
+                 "maxRayAngleDeg", "T_dbFromQuery" (raw head per database image used), "timingsMs", and with GT "error" {"t_m", "r_deg"} and "retrievedGt"
                  [{"rotDeg", "distM"}] per database image used}], "database", ...}
   --tum PATH     queries as TUM text (timestamp from a numeric file name, else the query's position)
   --colmap DIR   queries as a COLMAP text model (nominal intrinsics, ${NOMINAL_FOV_DEG} deg on the long side)
   --poses-json PATH   database (keyframe: true) and queries in the app's poses JSON
+  --pairs-out FILE    the database images each query used, as a pairs file (QUERY DATABASE lines, in order)
   --tum-trajectory FILE, --tum-images DIR   a TUM database's trajectory and image folder (inside --db)
-  --threads N    onnxruntime intra-op threads`;
-
-function positiveInt(v: string | undefined, flag: string): number | undefined {
-  if (v === undefined) return undefined;
-  if (!/^\d+$/.test(v) || !(Number(v) > 0)) throw new CliError(`${flag} must be a positive integer, got '${v}'`, 2);
-  return Number(v);
-}
-
-export function parseRes(v: string): PreprocessMode {
-  if (v === '224' || v === '512') return Number(v) as PreprocessMode;
-  throw new CliError(`--res must be 224 or 512, got '${v}'`, 2);
-}
+${helpRow('--runtime', 13, RUNTIME_HELP)}
+${helpRow('--threads N', 13, THREADS_HELP)}`;
 
 /** Options shared with `reloc3r eval --visloc`. */
 export const VISLOC_OPTIONS = {
   db: { type: 'string' },
   queries: { type: 'string' },
-  model: { type: 'string' },
+  ...MODEL_OPTION,
   oracle: { type: 'boolean', default: false },
   pairs: { type: 'string' },
   top: { type: 'string' },
   retrieve: { type: 'string' },
   robust: { type: 'boolean', default: false },
-  res: { type: 'string', default: '512' },
-  threads: { type: 'string' },
+  ...RES_OPTION,
+  ...THREADS_OPTION,
+  ...RUNTIME_OPTION,
   seed: { type: 'string' },
   'tum-trajectory': { type: 'string' },
   'tum-images': { type: 'string' },
@@ -81,6 +87,8 @@ export function vislocRunOptions(v: VislocValues, command: string) {
     throw new CliError('give --pairs FILE or --retrieve K, not both', 2);
   if (v.top !== undefined && v.pairs === undefined)
     throw new CliError('--top K applies to a --pairs list (use --retrieve K for built-in retrieval)', 2);
+  const runtime = parseRuntime(v.runtime);
+  if (v.oracle && runtime !== 'node') throw new CliError('--runtime applies to --model, not --oracle', 2);
   const seed = v.seed === undefined ? 777 : Number(v.seed);
   if (!Number.isInteger(seed) || seed < 0)
     throw new CliError(`--seed must be a non-negative integer, got '${v.seed}'`, 2);
@@ -89,12 +97,13 @@ export function vislocRunOptions(v: VislocValues, command: string) {
     queries: v.queries,
     dbOptions: { tumTrajectory: v['tum-trajectory'], tumImages: v['tum-images'] },
     pairs: v.pairs,
-    top: positiveInt(v.top, '--top'),
-    retrieve: positiveInt(v.retrieve, '--retrieve'),
+    top: parsePositiveInt(v.top, '--top'),
+    retrieve: parsePositiveInt(v.retrieve, '--retrieve'),
     robust: v.robust === true,
     model: v.model ?? null,
     res: parseRes(v.res ?? '512'),
-    threads: positiveInt(v.threads, '--threads'),
+    threads: parseThreads(v.threads),
+    runtime,
     seed,
   };
 }
@@ -113,6 +122,7 @@ export function queryJson(run: VislocRun) {
       conditioning: r.conditioning,
       maxRayAngleDeg: r.maxRayAngleDeg,
       signConsistent: r.signConsistent,
+      T_dbFromQuery: r.T_dbFromQuery,
       timingsMs: r.timingsMs,
       ...(gt
         ? {
@@ -126,7 +136,7 @@ export function queryJson(run: VislocRun) {
 
 async function writeExports(
   run: VislocRun,
-  v: { tum?: string; colmap?: string; 'poses-json'?: string },
+  v: { tum?: string; colmap?: string; 'poses-json'?: string; 'pairs-out'?: string },
 ): Promise<void> {
   const write = async (path: string, text: string, what: string) => {
     try {
@@ -137,6 +147,12 @@ async function writeExports(
     log(`${what} written to ${path}`);
   };
   if (v.tum) await write(v.tum, vislocTum(run.results, run.database.name), 'TUM trajectory');
+  if (v['pairs-out'])
+    await write(
+      v['pairs-out'],
+      writePairsFile(run.results.map((r) => ({ query: r.name, database: r.retrieved.map((d) => d.name) }))),
+      'pairs file',
+    );
   if (v['poses-json']) await write(v['poses-json'], vislocPosesJson(run.dbImages, run.results), 'poses JSON');
   if (v.colmap) {
     let text;
@@ -172,6 +188,7 @@ export const command: CliCommand = {
         tum: { type: 'string' },
         colmap: { type: 'string' },
         'poses-json': { type: 'string' },
+        'pairs-out': { type: 'string' },
       },
     });
     const options = vislocRunOptions(v, 'visloc');

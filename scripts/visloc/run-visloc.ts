@@ -29,6 +29,7 @@ import {
 } from '../../src/pipeline/visloc.ts';
 import { resolveCheckpointNode } from '../../src/weights/checkpoint-source-node.ts';
 import { CliError, log } from '../cli-support.ts';
+import { ortRuntimeFor, type CliRuntime } from '../cli-options.ts';
 import { progressPrinter } from '../progress.ts';
 import { nodeFolder } from './node-folder.ts';
 
@@ -44,6 +45,8 @@ export interface VislocRunOptions {
   model: string | null;
   res: PreprocessMode;
   threads?: number;
+  /** Which ONNX Runtime runs the network (default onnxruntime-node). */
+  runtime?: CliRuntime;
   seed?: number;
   onQuery?: (done: number, total: number, q: LocalizedQuery) => void;
 }
@@ -68,7 +71,11 @@ export interface VislocRun {
 
 const message = (e: unknown): string => (e instanceof Error ? e.message : String(e));
 
-async function readDatabase(dir: string, options?: ReadDatabaseOptions): Promise<{ db: PosedDatabase; root: string }> {
+/** Reads --db (a folder), every problem as a one-line CliError. */
+export async function readDatabase(
+  dir: string,
+  options?: ReadDatabaseOptions,
+): Promise<{ db: PosedDatabase; root: string }> {
   let info;
   try {
     info = await stat(dir);
@@ -168,7 +175,10 @@ export async function runVisloc(o: VislocRunOptions): Promise<VislocRun> {
   else {
     const checkpoint = await resolveCheckpointNode(o.model, { onProgress: progressPrinter() });
     if (checkpoint.notice) log(checkpoint.notice);
-    const loaded = await loadModelNode(checkpoint, { numThreads: o.threads });
+    const loaded = await loadModelNode(checkpoint, {
+      runtime: await ortRuntimeFor(o.runtime ?? 'node', o.threads),
+      numThreads: o.threads,
+    });
     const res = o.res;
     const load = async (im: VislocImage) => {
       const path = (im as QueryImage).path;

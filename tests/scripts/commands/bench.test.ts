@@ -9,6 +9,7 @@ describe('reloc3r bench', () => {
     [['localize'], 'reloc3r bench localize [options]\n'],
     [['full-size'], 'reloc3r bench full-size [options]\n'],
     [['memory'], 'reloc3r bench memory [options]\n'],
+    [['visloc'], 'reloc3r bench visloc [options] '],
     [['q8-deviation'], 'reloc3r bench q8-deviation --model FILE [options]\n'],
     [['int8-matmul'], 'reloc3r bench int8-matmul [options]\n'],
   ])('bench %j --help prints that subcommand usage', async (args, start) => {
@@ -20,7 +21,7 @@ describe('reloc3r bench', () => {
 
   it('the default help lists every subcommand', async () => {
     const r = await runCli('bench', '--help');
-    for (const sub of ['stages', 'localize', 'full-size', 'memory', 'q8-deviation', 'int8-matmul'])
+    for (const sub of ['stages', 'localize', 'full-size', 'memory', 'visloc', 'q8-deviation', 'int8-matmul'])
       expect(r.stdout).toMatch(new RegExp(`^  ${sub} `, 'm'));
   });
 
@@ -36,6 +37,9 @@ describe('reloc3r bench', () => {
     [['localize', '--res', '300'], /--res 224 or 512/],
     [['memory', '--runtime', 'gpu'], /--runtime must be node or web/],
     [['memory', '--bogus'], /Unknown option '--bogus'.*see reloc3r bench memory --help/],
+    [['visloc', '--runtime', 'gpu'], /--runtime must be node or web, got 'gpu'/],
+    [['visloc', '--queries', '0'], /--queries must be a positive integer/],
+    [['visloc', '--small', '--checkpoint', 'x.safetensors'], /--small or --checkpoint FILE, not both/],
     [['memory', '--dtype', 'int4'], /--dtype must be fp32, fp16 or q8/],
     [['q8-deviation'], /--model PATH is required/],
     [['q8-deviation', '--model', 'x', '--runtime', 'gpu'], /--runtime must be node or web/],
