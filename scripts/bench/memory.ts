@@ -13,6 +13,7 @@ import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
 import { openFileSource } from '../../src/checkpoint/file-source-node.ts';
 import { ortNodeRuntime } from '../../src/model/runtime/ort-node.ts';
 import { createOrtWebRuntime } from '../../src/model/runtime/ort-web.ts';
+import { linkedWeightsRuntime } from '../../src/model/runtime/linked-weights-node.ts';
 import { CliError, log, parseCommandArgs } from '../cli-support.ts';
 import { ensureRandomCheckpoint, readIndexOfFile } from './checkpoint.ts';
 import { peakRssMb, rssMb } from './machine.ts';
@@ -32,7 +33,9 @@ async function run(path: string, which: 'node' | 'web', layout: WeightLayoutKind
   const index = await readIndexOfFile(path);
   const { size } = await stat(path);
   stages.fileRead = { peakMb: peakRssMb(), rssMb: rssMb(), s: (performance.now() - t0) / 1000 };
-  const runtime = which === 'node' ? ortNodeRuntime : createOrtWebRuntime({ numThreads: 2 });
+  const base = which === 'node' ? ortNodeRuntime : createOrtWebRuntime({ numThreads: 2 });
+  // onnxruntime-node takes a path only as a graph file beside the weights: the CLI's linked load.
+  const runtime = asPath && which === 'node' ? linkedWeightsRuntime(ortNodeRuntime) : base;
   const t1 = performance.now();
   const model = await Reloc3rModel.create({
     runtime,
@@ -60,6 +63,8 @@ async function run(path: string, which: 'node' | 'web', layout: WeightLayoutKind
       runtime: model.info.runtime,
       layout,
       weightsAs,
+      weightDtypes: model.info.weightDtypes,
+      sessionCreateS: stages.sessionsCreated.s,
       fileMb: Math.round(size / 2 ** 20),
       stages,
       encodeTwiceS: (t3 - t2) / 1000,
@@ -77,6 +82,7 @@ export async function runBenchMemory(argv: string[]): Promise<number> {
       layout: { type: 'string', default: 'ranges' },
       'weights-as': { type: 'string', default: 'bytes' },
       checkpoint: { type: 'string' },
+      dtype: { type: 'string', default: 'fp32' },
     },
   });
   const { runtime, layout } = values;
@@ -85,7 +91,13 @@ export async function runBenchMemory(argv: string[]): Promise<number> {
   if (layout !== 'ranges' && layout !== 'whole-file') throw new CliError('--layout must be ranges or whole-file', 2);
   if (weightsAs !== 'bytes' && weightsAs !== 'path' && weightsAs !== 'reader')
     throw new CliError('--weights-as must be bytes, path or reader', 2);
-  const file = values.checkpoint ? resolve(values.checkpoint) : (await ensureRandomCheckpoint({ log })).file;
+  const dtype = new Map([
+    ['fp32', 'F32'],
+    ['fp16', 'F16'],
+    ['q8', 'Q8'],
+  ] as const).get(values.dtype as 'fp32');
+  if (!dtype) throw new CliError('--dtype must be fp32, fp16 or q8', 2);
+  const file = values.checkpoint ? resolve(values.checkpoint) : (await ensureRandomCheckpoint({ dtype, log })).file;
   await run(file, runtime, layout, weightsAs);
   return 0;
 }

@@ -1,8 +1,10 @@
 import { CliError, type CliCommand } from '../cli-support.ts';
 import {
   BENCH_FULL_SIZE_USAGE,
+  BENCH_INT8_MATMUL_USAGE,
   BENCH_LOCALIZE_USAGE,
   BENCH_MEMORY_USAGE,
+  BENCH_Q8_DEVIATION_USAGE,
   BENCH_USAGE,
   BENCH_VISLOC_USAGE,
 } from '../bench/usage.ts';
@@ -25,6 +27,14 @@ const SUBCOMMANDS: Readonly<Record<string, Subcommand>> = {
   },
   memory: { usage: BENCH_MEMORY_USAGE, run: async (argv) => (await import('../bench/memory.ts')).runBenchMemory(argv) },
   visloc: { usage: BENCH_VISLOC_USAGE, run: async (argv) => (await import('../bench/visloc.ts')).runBenchVisloc(argv) },
+  'q8-deviation': {
+    usage: BENCH_Q8_DEVIATION_USAGE,
+    run: async (argv) => (await import('../bench/q8-deviation.ts')).runBenchQ8Deviation(argv),
+  },
+  'int8-matmul': {
+    usage: BENCH_INT8_MATMUL_USAGE,
+    run: async (argv) => (await import('../bench/int8-matmul.ts')).runBenchInt8Matmul(argv),
+  },
 };
 
 /** The subcommand named first (a word, not an option), else `stages`; and the arguments after it. */
@@ -40,10 +50,11 @@ function pick(argv: string[]): { sub: Subcommand; rest: string[] } {
   return { sub, rest };
 }
 
-/** `reloc3r bench [stages|localize|full-size|memory|visloc]` (= `npm run bench`): the measurement entry points. */
+/** `reloc3r bench [stages|localize|full-size|memory|visloc|q8-deviation|int8-matmul]` (= `npm run bench`): the measurement entry points. */
 export const command: CliCommand = {
   name: 'bench',
-  summary: 'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory, visloc',
+  summary:
+    'measure: pipeline stages on every backend (default), localize frames/s, full-size runs, memory, visloc, int8 deviation and matmuls',
   usage: BENCH_USAGE,
   usageFor(argv) {
     return pick(argv).sub.usage;
