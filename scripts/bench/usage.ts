@@ -13,10 +13,12 @@ export const BENCH_SUBCOMMANDS = `Subcommands:
   full-size   the full-size model end to end on every runtime, fp32 and fp16, with peak memory
   memory      peak memory of one runtime / weight layout, one JSON line
   visloc      visual localization per query: retrieval, encoder, K decoder passes, averaging (K = 2, 5, 10)
-  footprint   Chromium WASM tree PSS and session start per way of loading, next to onnxruntime-node`;
+  q8-deviation  how far int8 (q8) weights move the poses from fp32, per golden case
+  int8-matmul   matmul micro-benchmark: fp32 vs three int8 forms, GFLOP/s
+  footprint     Chromium WASM tree PSS and session start per way of loading, next to onnxruntime-node`;
 
 export const BENCH_USAGE = `reloc3r bench [stages] [options]          (npm run bench -- [options])
-reloc3r bench localize|full-size|memory|visloc|footprint [options]   (reloc3r bench SUBCOMMAND --help)
+reloc3r bench localize|full-size|memory|visloc|q8-deviation|int8-matmul|footprint [options]   (reloc3r bench SUBCOMMAND --help)
 
 ${BENCH_SUBCOMMANDS}
 
@@ -27,9 +29,12 @@ ${CHECKPOINT_NOTE}
 Times the pipeline stages (preprocess, encoder, decoder + head, SVD + motion averaging, whole pair) of the
 full-size Reloc3r architecture with random weights (official key layout; generated once into
 $RELOC3R_BENCH_DIR, default <tmp>/reloc3r-bench), side by side: onnxruntime-node CPU, onnxruntime-web WASM in
-Node, Chromium WASM (headless /usr/bin/chromium, the app's web/bench.html page, weights by URL). Also the fp16
-checkpoint's load time and memory, and video frames/s with and without the keyframe token cache. Writes
-results/bench-<date>.md and .json and prints the markdown. Takes 15-25 min on 2 cores with the defaults.
+Node, Chromium WASM (headless /usr/bin/chromium, the app's web/bench.html page, weights by URL). int8 rows:
+the checkpoint's q8 copy on onnxruntime-node and on Chromium WASM (first --chromium-threads count), each stepped
+in the same rounds as its fp32 row and onnxruntime-node, with its int8/fp32 ratio, session creation and peak
+memory. Also the fp16 checkpoint's load time and memory, and video frames/s with and without the keyframe token
+cache. Writes results/bench-<date>.md and .json and prints the markdown. Takes 25-40 min on 2 cores with the
+defaults.
 
   --res 224,512          input sizes (224 = 224x224, 512 = 512x384)          default 224,512
   --backends LIST        node,wasm,chromium                                    default all three
@@ -38,6 +43,8 @@ results/bench-<date>.md and .json and prints the markdown. Takes 15-25 min on 2 
   --threads N            onnxruntime-node / Node WASM threads                  default: logical cores
   --chromium-threads L   Chromium WASM thread counts, one row each            default: cores and the app's choice
   --no-fp16              skip the fp16-checkpoint load rows
+  --no-int8              skip the int8 (q8) rows
+  --int8-only            only the int8 rows and the fp32 rows they are compared with (no fp16, video, Node WASM)
   --no-video             skip the video frames/s rows
   --video-queries N      query frames per localize run                         default 3
   --video-rounds N       localize rounds (cached and naive each)               default 2
@@ -86,7 +93,10 @@ ${CHECKPOINT_NOTE}
 
   --runtime node|web             onnxruntime-node CPU or onnxruntime-web WASM in Node     default node
   --layout ranges|whole-file     external data per session, or the whole file             default ranges
-  --weights-as bytes|path|reader the file in memory, its path (ORT reads it), or a byte source  default bytes
+  --weights-as bytes|path|reader the file in memory, its path (ORT reads it; onnxruntime-node: each graph
+                                 written to a temp folder beside a hard link to it, as the CLI loads), or a
+                                 byte source                                               default bytes
+  --dtype fp32|fp16|q8           the random checkpoint or its fp16 / int8 copy (made once)    default fp32
   --checkpoint FILE              a full-size checkpoint instead of the random one`;
 
 export const BENCH_VISLOC_USAGE = `reloc3r bench visloc [options]          (npm run bench:visloc -- [options])
@@ -110,6 +120,33 @@ ${CHECKPOINT_NOTE}
   --out DIR              where to write the results                            default results/
   --no-write             print only
   --json                 print the JSON report instead of the markdown`;
+
+export const BENCH_Q8_DEVIATION_USAGE = `reloc3r bench q8-deviation --model FILE [options]
+
+How far the int8 (q8) weights move the pose from fp32: converts the checkpoint to q8 (streaming, into a temp
+folder), runs the golden reloc3r-small input tensors through both (one model loaded at a time) and prints per
+case the rotation and translation-direction angles between fp32 and q8 for both heads, in degrees. Any
+checkpoint with patch size 16 (the golden small model, the random full-size one); a config.json beside it gives
+the architecture. Random or small weights say nothing certain about trained ones.
+
+  --model FILE           the fp32 checkpoint (required)
+  --runtime node|web     onnxruntime-node CPU or onnxruntime-web WASM in Node        default node
+  --threads N            threads                                                    default: the runtime's
+  --cases LIST           golden cases, comma-separated                              default all
+  --rounds N             also time the first case's whole pair, fp32 and q8 both loaded, N alternating rounds
+  --json                 print one JSON object`;
+
+export const BENCH_INT8_MATMUL_USAGE = `reloc3r bench int8-matmul [options]
+
+A chain of ViT-L MLP matmuls ([N x 1024] x [1024 x 4096], then back), built four ways and timed in alternating
+rounds: fp32 Gemm, com.microsoft DynamicQuantizeMatMul, DynamicQuantizeLinear + MatMulInteger + scale, and
+weight-only QDQ. Prints the median ms, GFLOP/s (fp32-equivalent), the speed vs fp32 and each form's error.
+
+  --tokens N             rows of the activations (196 = one 224 image)              default 196
+  --pairs N              MLP pairs in the chain                                      default 2
+  --rounds N             timed rounds                                                default 5
+  --threads N            threads                                                     default 1
+  --runtime web|node     onnxruntime-web WASM in Node or onnxruntime-node CPU        default web`;
 
 export const BENCH_FOOTPRINT_USAGE = `reloc3r bench footprint [options]
 
