@@ -1,6 +1,6 @@
 /**
- * Reloc3r as two ORT sessions built from a checkpoint: an encoder (one image -> tokens) and a decoder
- * with the pose head (two token sets -> raw rot9/t per view). Encode and decode are separate so video
+ * Reloc3r as ORT sessions built from a checkpoint: an encoder (one image -> tokens; one session, or several over
+ * consecutive block ranges, see encoderParts) and a decoder with the pose head (two token sets -> raw rot9/t per view). Encode and decode are separate so video
  * localization can encode each frame once and decode it against many database images.
  *
  * How H, W reach the graphs: both graphs have dynamic token dims; the token grid enters as per-token RoPE
@@ -11,7 +11,7 @@ import { type Checkpoint, validateCheckpoint } from './checkpoint.ts';
 import { type Reloc3rConfig, reloc3rDims } from './config.ts';
 import { DECODER_IO, buildDecoderGraph } from './graph/decoder.ts';
 import { buildCrossAttentionProbeGraph, checkProbeBlocks, probeOutputName } from './graph/cross-attention-probe.ts';
-import { ENCODER_IO, type BuiltGraph, buildEncoderGraph } from './graph/encoder.ts';
+import { ENCODER_IO, type BuiltGraph, buildEncoderGraph, encoderBlockRanges } from './graph/encoder.ts';
 import type { AttentionKind, ComputeType } from './graph/layers.ts';
 import { type WeightLayoutKind, planWeightLayout } from './graph/initializers.ts';
 import { type RopeTables, ropeTables } from './rope.ts';
@@ -62,6 +62,12 @@ export interface Reloc3rModelOptions {
   layout?: WeightLayoutKind;
   /** Name of the external file as written into the graphs. Default 'model.safetensors'. */
   weightsFileName?: string;
+  /**
+   * Sessions the encoder is split into, over consecutive block ranges, created one after the other and run back
+   * to back (default 1). Each session's weights are staged on their own, so creating the encoder never holds all
+   * of its weights twice (onnxruntime-web copies a session's external data into its heap).
+   */
+  encoderParts?: number;
   /** Also return intermediate tensors (enc_norm and dec_norm outputs). */
   debugOutputs?: boolean;
   /**
@@ -121,7 +127,8 @@ export interface Reloc3rModelInfo {
   /** Stored dtypes of the checkpoint (F16/BF16 are cast to the compute type in-graph). */
   weightDtypes: WeightDtype[];
   layout: WeightLayoutKind;
-  encoder: { nodes: number; modelBytes: number; externalParts: number };
+  /** Summed over the encoder's sessions. */
+  encoder: { nodes: number; modelBytes: number; externalParts: number; sessions: number };
   decoder: { nodes: number; modelBytes: number; externalParts: number };
 }
 
@@ -192,7 +199,8 @@ export class Reloc3rModel {
   private constructor(
     private readonly runtime: OrtRuntime,
     readonly config: Reloc3rConfig,
-    private readonly encoder: InferenceSession,
+    /** The encoder's parts, in block order (see Reloc3rModelOptions.encoderParts). */
+    private readonly encoders: InferenceSession[],
     private readonly decoder: InferenceSession,
     readonly info: Reloc3rModelInfo,
     private readonly debugOutputs: boolean,
@@ -227,20 +235,19 @@ export class Reloc3rModel {
       layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, kind, fileName),
     };
     const sessionConfig: SessionConfig = { backend, numThreads: opts.numThreads, memory: opts.sessionMemory };
-    // One graph at a time: its protobuf can be dropped once its session exists.
-    const encGraph = buildEncoderGraph(config, checkpoint, graphOpts);
     const transform = opts.transformGraph ?? ((m: Uint8Array) => m);
-    const encoder = await createSessionFrom(
-      runtime,
-      transform(encGraph.model, 'encoder'),
-      encGraph,
-      opts.weights,
-      kind,
-      sessionConfig,
-    );
+    // One graph at a time: its protobuf (and its weights' staging) can be dropped once its session exists.
+    const encoders: InferenceSession[] = [];
+    const encGraphs: BuiltGraph[] = [];
     let decoder: InferenceSession;
     let decGraph: BuiltGraph;
     try {
+      for (const range of encoderBlockRanges(config.encDepth, opts.encoderParts ?? 1)) {
+        const graph = buildEncoderGraph(config, checkpoint, graphOpts, range);
+        encGraphs.push(graph);
+        const model = transform(graph.model, 'encoder');
+        encoders.push(await createSessionFrom(runtime, model, graph, opts.weights, kind, sessionConfig));
+      }
       decGraph = buildDecoderGraph(config, checkpoint, graphOpts);
       decoder = await createSessionFrom(
         runtime,
@@ -251,7 +258,7 @@ export class Reloc3rModel {
         sessionConfig,
       );
     } catch (err) {
-      await encoder.release();
+      await Promise.all(encoders.map((e) => e.release()));
       throw err;
     }
     const summary = (g: BuiltGraph) => ({
@@ -266,7 +273,12 @@ export class Reloc3rModel {
       attention,
       weightDtypes: checkpoint.dtypes,
       layout: kind,
-      encoder: summary(encGraph),
+      encoder: {
+        nodes: encGraphs.reduce((n, g) => n + g.nodeCount, 0),
+        modelBytes: encGraphs.reduce((n, g) => n + g.model.byteLength, 0),
+        externalParts: encGraphs.reduce((n, g) => n + g.layout.parts.length, 0),
+        sessions: encGraphs.length,
+      },
       decoder: summary(decGraph),
     };
     const createProbeSession = async (blocks: number[]): Promise<InferenceSession> => {
@@ -274,7 +286,7 @@ export class Reloc3rModel {
       const weights = opts.laterWeights ?? opts.weights;
       return createSessionFrom(runtime, graph.model, graph, weights, kind, sessionConfig);
     };
-    return new Reloc3rModel(runtime, config, encoder, decoder, info, graphOpts.debugOutputs, createProbeSession);
+    return new Reloc3rModel(runtime, config, encoders, decoder, info, graphOpts.debugOutputs, createProbeSession);
   }
 
   /** Runs jobs one at a time (an ORT session must not run concurrently with itself). */
@@ -316,11 +328,16 @@ export class Reloc3rModel {
     const cols = width / p;
     return this.serial(async () => {
       const [cos, sin] = this.ropeFeeds(rows, cols, reloc3rDims(this.config).encHeadDim);
-      const out = await this.encoder.run({
+      let out = await this.encoders[0].run({
         [ENCODER_IO.image]: this.runtime.float32(image, [1, 3, height, width]),
         [ENCODER_IO.ropeCos]: cos,
         [ENCODER_IO.ropeSin]: sin,
       });
+      for (const part of this.encoders.slice(1)) {
+        const hidden = out[ENCODER_IO.hiddenOut];
+        out = await part.run({ [ENCODER_IO.hiddenIn]: hidden, [ENCODER_IO.ropeCos]: cos, [ENCODER_IO.ropeSin]: sin });
+        hidden.dispose();
+      }
       const encOut = this.debugOutputs ? floatData(out[ENCODER_IO.encOut]) : undefined;
       return { rows, cols, numTokens: rows * cols, tokens: out[ENCODER_IO.tokens], encOut };
     });
@@ -416,7 +433,11 @@ export class Reloc3rModel {
   async dispose(): Promise<void> {
     await this.serial(async () => {
       this.disposed = true;
-      await Promise.all([this.encoder.release(), this.decoder.release(), this.probe?.session.release()]);
+      await Promise.all([
+        ...this.encoders.map((e) => e.release()),
+        this.decoder.release(),
+        this.probe?.session.release(),
+      ]);
       this.probe = null;
     }).catch(() => undefined);
   }

@@ -173,6 +173,42 @@ describe('Reloc3rModel behaviour', () => {
     );
   });
 
+  it('splits the encoder into two sessions: golden parity on every case, each file byte read once', async () => {
+    const reads: [number, number][] = [];
+    const reader = {
+      size: bytes.byteLength,
+      read: async (offset: number, length: number) => {
+        reads.push([offset, length]);
+        return bytes.slice(offset, offset + length);
+      },
+    };
+    const index = parseSafetensorsHeader(bytes, bytes.byteLength);
+    const m = await Reloc3rModel.create({
+      runtime: ortNodeRuntime,
+      config,
+      index,
+      weights: reader,
+      encoderParts: 2,
+      debugOutputs: true,
+    });
+    expect(m.info.encoder.sessions).toBe(2);
+    expect(model.info.encoder.sessions).toBe(1);
+    expect(m.info.encoder.externalParts).toBeGreaterThan(model.info.encoder.externalParts);
+    const { dataStart } = rawSafetensorsHeader(bytes);
+    expect(reads.reduce((a, [, n]) => a + n, 0)).toBe(bytes.byteLength - dataStart);
+    for (const spec of GOLDEN_CASES) {
+      const err = await measureParity(m, cases.get(spec.name)!);
+      for (const k of ['rot9', 't', 'pose', 'encOut', 'decOut'] as const)
+        expect(err[k], `${spec.name} ${k}`).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
+    }
+    await m.dispose();
+    for (const parts of [0, 3, 1.5]) {
+      await expect(
+        Reloc3rModel.create({ runtime: ortNodeRuntime, config, index, weights: bytes, encoderParts: parts }),
+      ).rejects.toThrow(/encoderParts must be an integer from 1 to the encoder depth 2/);
+    }
+  });
+
   it.each([
     ['F16', toF16, fromF16],
     ['BF16', toBf16, fromBf16],

@@ -21,7 +21,33 @@ export const ENCODER_IO = {
   /** With ropeInGraph: this image's decoder RoPE tables [N, dec_head_dim], to feed the decoder as-is. */
   ropeCosDec: 'rope_cos_dec',
   ropeSinDec: 'rope_sin_dec',
+  /** Between the parts of a split encoder: the residual stream after a part's last block [N, enc_dim]. */
+  hiddenOut: 'enc_hidden_out',
+  /** The next part's input of that stream. */
+  hiddenIn: 'enc_hidden_in',
 } as const;
+
+/**
+ * A consecutive range of encoder blocks [from, to) as a graph of its own. The first part (from 0) takes the
+ * image and embeds its patches; every later part takes `enc_hidden_in`; the last (to = enc_depth) applies enc_norm
+ * and decoder_embed and gives `tokens`; any other part gives `enc_hidden_out`. Running the parts back to back equals
+ * the whole encoder; each session then holds (and, while it is created, stages) only its own blocks' weights.
+ */
+export interface EncoderBlockRange {
+  from: number;
+  to: number;
+}
+
+/** `parts` consecutive block ranges of near-equal size covering all `depth` blocks. */
+export function encoderBlockRanges(depth: number, parts: number): EncoderBlockRange[] {
+  if (!Number.isInteger(parts) || parts < 1 || parts > depth) {
+    throw new Error(`encoderParts must be an integer from 1 to the encoder depth ${depth}, got ${parts}`);
+  }
+  return Array.from({ length: parts }, (_, i) => ({
+    from: Math.round((i * depth) / parts),
+    to: Math.round(((i + 1) * depth) / parts),
+  }));
+}
 
 export interface GraphBuildOptions {
   computeType: ComputeType;
@@ -46,13 +72,26 @@ export interface BuiltGraph {
   nodeCount: number;
 }
 
-export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint, opts: GraphBuildOptions): BuiltGraph {
+export function buildEncoderGraph(
+  config: Reloc3rConfig,
+  checkpoint: Checkpoint,
+  opts: GraphBuildOptions,
+  blocks: EncoderBlockRange = { from: 0, to: config.encDepth },
+): BuiltGraph {
   const { encHeadDim, decHeadDim } = reloc3rDims(config);
-  const net = new NetBuilder('reloc3r_encoder', checkpoint, opts.layout, opts.computeType, opts.attention);
+  const { from, to } = blocks;
+  if (!Number.isInteger(from) || !Number.isInteger(to) || from < 0 || to > config.encDepth || from >= to) {
+    throw new Error(`encoder block range [${from}, ${to}) is not within 0..${config.encDepth}`);
+  }
+  const first = from === 0;
+  const last = to === config.encDepth;
+  if (opts.ropeInGraph && !(first && last)) throw new Error('ropeInGraph needs the whole encoder in one graph');
+  const name = first && last ? 'reloc3r_encoder' : `reloc3r_encoder_${from}_${to}`;
+  const net = new NetBuilder(name, checkpoint, opts.layout, opts.computeType, opts.attention);
   const g = net.g;
   const e = config.encEmbedDim;
   const p = config.patchSize;
-  const image = net.input(ENCODER_IO.image, [1, 3, 'height', 'width']);
+  const image = first ? net.input(ENCODER_IO.image, [1, 3, 'height', 'width']) : undefined;
   let rope: RopeValues;
   let decRope: { cos: string; sin: string } | undefined;
   if (opts.ropeInGraph) {
@@ -66,17 +105,8 @@ export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint,
       sin: net.input(ENCODER_IO.ropeSin, ['num_tokens', encHeadDim]),
     };
   }
-  let x = net.scope('patch_embed', () => {
-    const conv = g.node('Conv', [image, net.w('patch_embed.proj.weight'), net.w('patch_embed.proj.bias')], {
-      kernel_shape: [p, p],
-      strides: [p, p],
-      dilations: [1, 1], // spelled out for JSEP (see decoder.ts)
-      pads: [0, 0, 0, 0],
-    }); // [1, E, H/p, W/p]
-    const flat = g.node('Reshape', [conv, g.int64s([e, -1])]); // [E, N], tokens row-major
-    return g.node('Transpose', [flat], { perm: [1, 0] }); // [N, E]
-  });
-  for (let i = 0; i < config.encDepth; i++) {
+  let x = image ? patchEmbed(net, config, image) : net.input(ENCODER_IO.hiddenIn, ['num_tokens', e]);
+  for (let i = from; i < to; i++) {
     const b = `enc_blocks.${i}`;
     x = net.scope(b, () => {
       const a = net.add(
@@ -85,6 +115,11 @@ export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint,
       );
       return net.add(a, net.mlp(net.layerNorm(a, `${b}.norm2`), `${b}.mlp`));
     });
+  }
+  if (!last) {
+    net.output(x, ENCODER_IO.hiddenOut, ['num_tokens', e]);
+    const partNodes = g.nodeCount;
+    return { ...net.finish(), nodeCount: partNodes };
   }
   const normed = net.layerNorm(x, 'enc_norm');
   const embedded = net.linear(normed, 'decoder_embed'); // [N, dec_dim]
@@ -97,4 +132,20 @@ export function buildEncoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint,
   if (opts.debugOutputs) net.output(normed, ENCODER_IO.encOut, ['num_tokens', e]);
   const nodeCount = g.nodeCount;
   return { ...net.finish(), nodeCount };
+}
+
+/** patch_embed: Conv (weight as stored) on the image -> tokens [N, E] in row-major patch order. */
+function patchEmbed(net: NetBuilder, config: Reloc3rConfig, image: string): string {
+  const g = net.g;
+  const p = config.patchSize;
+  return net.scope('patch_embed', () => {
+    const conv = g.node('Conv', [image, net.w('patch_embed.proj.weight'), net.w('patch_embed.proj.bias')], {
+      kernel_shape: [p, p],
+      strides: [p, p],
+      dilations: [1, 1], // spelled out for JSEP (see decoder.ts)
+      pads: [0, 0, 0, 0],
+    }); // [1, E, H/p, W/p]
+    const flat = g.node('Reshape', [conv, g.int64s([config.encEmbedDim, -1])]); // [E, N], tokens row-major
+    return g.node('Transpose', [flat], { perm: [1, 0] }); // [N, E]
+  });
 }

@@ -12,7 +12,7 @@ import {
 } from '../../../src/model/checkpoint.ts';
 import { DEFAULT_RELOC3R_CONFIG, type Reloc3rConfig } from '../../../src/model/config.ts';
 import { buildDecoderGraph } from '../../../src/model/graph/decoder.ts';
-import { type BuiltGraph, buildEncoderGraph } from '../../../src/model/graph/encoder.ts';
+import { type BuiltGraph, buildEncoderGraph, encoderBlockRanges } from '../../../src/model/graph/encoder.ts';
 import { planWeightLayout } from '../../../src/model/graph/initializers.ts';
 import type { WeightDtype } from '../../../src/checkpoint/dtypes.ts';
 import { type RawSafetensorsHeader, rawSafetensorsHeader } from '../../support/safetensors-writer.ts';
@@ -211,6 +211,49 @@ describe('graphs of the full-size architecture (built from a header alone)', () 
       expect(enc + dec).toBe(606);
     },
   );
+});
+
+describe('encoder split into sessions over block ranges (full-size architecture)', () => {
+  it('splits 24 blocks into near-equal consecutive ranges and refuses impossible counts', () => {
+    expect(encoderBlockRanges(24, 2)).toEqual([
+      { from: 0, to: 12 },
+      { from: 12, to: 24 },
+    ]);
+    expect(encoderBlockRanges(24, 5).map((r) => r.to - r.from)).toEqual([5, 5, 4, 5, 5]);
+    expect(encoderBlockRanges(24, 1)).toEqual([{ from: 0, to: 24 }]);
+    expect(() => encoderBlockRanges(24, 25)).toThrow(/from 1 to the encoder depth 24/);
+  });
+
+  it('parts chain the hidden stream from the image to the tokens and together read exactly the whole encoder keys', () => {
+    const config = { ...DEFAULT_RELOC3R_CONFIG };
+    const ck = syntheticCheckpoint(config, 'F32');
+    const opts = {
+      computeType: 'float32' as const,
+      layout: (keys: readonly string[]) => planWeightLayout(ck, keys, 'whole-file', 'model.safetensors'),
+    };
+    const whole = buildEncoderGraph(config, ck, opts);
+    const parts = encoderBlockRanges(config.encDepth, 3).map((r) => buildEncoderGraph(config, ck, opts, r));
+    const io = parts.map((p) => {
+      const m = decode(p.model);
+      return [m.graph.input.map((i) => i.name), m.graph.output.map((o) => o.name)];
+    });
+    expect(io).toEqual([
+      [['image', 'rope_cos', 'rope_sin'], ['enc_hidden_out']],
+      [['rope_cos', 'rope_sin', 'enc_hidden_in'], ['enc_hidden_out']],
+      [['rope_cos', 'rope_sin', 'enc_hidden_in'], ['tokens']],
+    ]);
+    const keys = parts.map((p) => p.keys);
+    expect(keys.flat().sort()).toEqual([...whole.keys].sort());
+    expect(keys[0]).toContain('patch_embed.proj.weight');
+    expect(keys[0]).toContain('enc_blocks.7.mlp.fc2.weight');
+    expect(keys[0]).not.toContain('enc_blocks.8.attn.qkv.weight');
+    expect(keys[2]).toContain('enc_norm.weight');
+    expect(keys[2]).toContain('decoder_embed.weight');
+    expect(() => buildEncoderGraph(config, ck, opts, { from: 12, to: 25 })).toThrow(/not within 0..24/);
+    expect(() => buildEncoderGraph(config, ck, { ...opts, ropeInGraph: true }, { from: 0, to: 12 })).toThrow(
+      /ropeInGraph needs the whole encoder/,
+    );
+  });
 });
 
 describe('float16 compute graphs (for WebGPU with shader-f16)', () => {
