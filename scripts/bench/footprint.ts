@@ -26,7 +26,14 @@ const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
 
 /** The ways of loading that can be measured (`--variants`), each `NAME` or `NAME@fp16` / `NAME@q8`. */
-const VARIANTS: Record<string, { what: string; loading: BenchConfig['loading']; memory?: SessionMemoryOptions }> = {
+interface Variant {
+  what: string;
+  loading: BenchConfig['loading'];
+  memory?: SessionMemoryOptions;
+  encoderParts?: number;
+}
+
+const VARIANTS: Record<string, Variant> = {
   'url-whole-file': {
     what: 'whole file by URL to both sessions (the earlier app path)',
     loading: 'url-whole-file',
@@ -48,6 +55,16 @@ const VARIANTS: Record<string, { what: string; loading: BenchConfig['loading']; 
     memory: { cpuArena: true, memPattern: true },
   },
   'ranges-basic-opt': { what: "ranges, graph optimisation 'basic'", loading: 'app', memory: { optimization: 'basic' } },
+  'ranges-split2': {
+    what: 'ranges, encoder as 2 sessions (blocks 0-11, 12-23) created one after the other',
+    loading: 'app',
+    encoderParts: 2,
+  },
+  'ranges-split3': {
+    what: 'ranges, encoder as 3 sessions (8 blocks each) created one after the other',
+    loading: 'app',
+    encoderParts: 3,
+  },
 };
 
 interface Row {
@@ -191,6 +208,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         threads,
         loading: spec.loading,
         ...(spec.memory ? { sessionMemory: spec.memory } : {}),
+        ...(spec.encoderParts ? { encoderParts: spec.encoderParts } : {}),
       };
       const chromium = await measure(() =>
         host.open({ config, weights: file, modelLabel: `random full-size ${v.weights}` }),

@@ -157,7 +157,8 @@ Chromium process tree's peak PSS and Node's peak RSS. One process at a time; Chr
 Its random checkpoints (fp32, fp16, q8) go into --dir.
 
   --variants LIST   NAME[@fp16|@q8],...: url-whole-file, ranges, ranges-prepack, ranges-no-prepack,
-                    ranges-arena, ranges-basic-opt          default url-whole-file,ranges,ranges@q8
+                    ranges-arena, ranges-basic-opt, ranges-split2, ranges-split3 (encoder as 2 or 3
+                    sessions)                               default url-whole-file,ranges,ranges@q8
   --threads N       WASM and onnxruntime-node threads                         default 2
   --dir DIR         where the checkpoints go                                  default <tmp>/reloc3r-footprint
   --out FILE.md     also write the markdown (with the raw JSON) there`;

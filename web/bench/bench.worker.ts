@@ -77,6 +77,7 @@ async function runJob(job: BenchJob): Promise<void> {
       backend: config.backend,
       computeType: config.computeType,
       sessionMemory: config.sessionMemory,
+      encoderParts: config.encoderParts,
     });
     partial.sessionCreateMs = performance.now() - t0;
     partial.weightDtypes = model.info.weightDtypes;

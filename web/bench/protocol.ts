@@ -36,6 +36,8 @@ export interface BenchConfig {
   loading?: 'app' | 'url-whole-file';
   /** ORT memory options to measure; unset: Reloc3rModel's defaults. */
   sessionMemory?: SessionMemoryOptions;
+  /** Sessions the encoder is split into (Reloc3rModelOptions.encoderParts); unset: Reloc3rModel's default. */
+  encoderParts?: number;
 }
 
 export interface BenchJob {

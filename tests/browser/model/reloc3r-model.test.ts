@@ -83,31 +83,38 @@ describe('Reloc3rModel parity in Chromium (onnxruntime-web WASM)', () => {
 });
 
 describe("the app's weights path: a Blob read by byte ranges, each session's buffers freed once it exists", () => {
-  it('keeps golden parity, and every buffer handed to ORT is detached after create', async () => {
-    const bytes = await readGolden('model.safetensors');
-    const handed: Uint8Array[] = [];
-    const recording: OrtRuntime = {
-      ...runtime,
-      createSession(graph, externalData, config) {
-        for (const e of externalData) if (e.data instanceof Uint8Array) handed.push(e.data);
-        return runtime.createSession(graph, externalData, config);
-      },
-    };
-    const m = await Reloc3rModel.create({
-      runtime: recording,
-      config: model.config,
-      index: parseSafetensorsHeader(bytes, bytes.byteLength),
-      weights: weightsSource(new Blob([bytes as BlobPart])),
-      debugOutputs: true,
-    });
-    expect(m.info.layout).toBe('ranges');
-    expect(handed.length).toBe(m.info.encoder.externalParts + m.info.decoder.externalParts);
-    expect(handed.map((b) => b.byteLength)).toEqual(handed.map(() => 0));
-    const err = await measureParity(m, await loadGoldenCase(GOLDEN_CASES[0], readGolden));
-    for (const k of ['rot9', 't', 'pose', 'encOut', 'decOut'] as const)
-      expect(err[k]).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
-    await m.dispose();
-  });
+  it.each([1, 2])(
+    'encoder as %i session(s): keeps golden parity, every buffer handed to ORT detached after create',
+    async (encoderParts) => {
+      const bytes = await readGolden('model.safetensors');
+      const handed: Uint8Array[] = [];
+      const recording: OrtRuntime = {
+        ...runtime,
+        createSession(graph, externalData, config) {
+          for (const e of externalData) if (e.data instanceof Uint8Array) handed.push(e.data);
+          return runtime.createSession(graph, externalData, config);
+        },
+      };
+      const m = await Reloc3rModel.create({
+        runtime: recording,
+        config: model.config,
+        index: parseSafetensorsHeader(bytes, bytes.byteLength),
+        weights: weightsSource(new Blob([bytes as BlobPart])),
+        encoderParts,
+        debugOutputs: true,
+      });
+      expect(m.info.layout).toBe('ranges');
+      expect(m.info.encoder.sessions).toBe(encoderParts);
+      expect(handed.length).toBe(m.info.encoder.externalParts + m.info.decoder.externalParts);
+      expect(handed.map((b) => b.byteLength)).toEqual(handed.map(() => 0));
+      for (const spec of encoderParts === 1 ? [GOLDEN_CASES[0]] : GOLDEN_CASES) {
+        const err = await measureParity(m, await loadGoldenCase(spec, readGolden));
+        for (const k of ['rot9', 't', 'pose', 'encOut', 'decOut'] as const)
+          expect(err[k], `${spec.name} ${k}`).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
+      }
+      await m.dispose();
+    },
+  );
 
   it('takes the session memory options (prepacking off, arena on) with the same outputs', async () => {
     const bytes = await readGolden('model.safetensors');
