@@ -38,7 +38,11 @@ const VARIANTS: Record<string, Variant> = {
     what: 'whole file by URL to both sessions (the earlier app path)',
     loading: 'url-whole-file',
   },
-  ranges: { what: "each session's byte ranges, freed once it exists (the app now)", loading: 'app' },
+  ranges: {
+    what: "each session's byte ranges, freed once it exists, encoder in one session (the app before the split)",
+    loading: 'app',
+    encoderParts: 1,
+  },
   'ranges-prepack': {
     what: 'ranges, MLAS prepacking on',
     loading: 'app',
@@ -56,7 +60,7 @@ const VARIANTS: Record<string, Variant> = {
   },
   'ranges-basic-opt': { what: "ranges, graph optimisation 'basic'", loading: 'app', memory: { optimization: 'basic' } },
   'ranges-split2': {
-    what: 'ranges, encoder as 2 sessions (blocks 0-11, 12-23) created one after the other',
+    what: 'ranges, encoder as 2 sessions (blocks 0-11, 12-23) created one after the other (the app now on WASM)',
     loading: 'app',
     encoderParts: 2,
   },

@@ -30,6 +30,7 @@ import {
   fp16ProgressInfo,
   ModelSourceError,
   resolveForLoad,
+  encoderPartsFor,
   weightsSource,
   type ResolvedCheckpoint,
 } from './model-source.ts';
@@ -149,6 +150,7 @@ async function createModel(
     weights: weightsSource(resolved.weights),
     backend,
     computeType: dtype === 'fp16' ? 'float16' : 'float32',
+    encoderParts: encoderPartsFor(backend, resolved.index, resolved.config.encDepth),
   });
 }
 

@@ -97,6 +97,18 @@ export function weightsSource(weights: Blob): ByteSource {
   return blobSource(weights);
 }
 
+/**
+ * Sessions the encoder is split into. WASM with float weights: 2, because onnxruntime-web stages all of a session's
+ * weights as JS buffers while copying them into its heap, so one fp32 encoder session held its 1.2 GB twice; split,
+ * the tab tree's peak dropped by 0.4 GB with no slower pair (results/footprint-2026-12-16.md, run 5). int8 (q8)
+ * weights: one session (split, the peak did not drop). WebGPU: not measured, one session. Never more parts than
+ * the encoder has blocks.
+ */
+export function encoderPartsFor(backend: 'wasm' | 'webgpu', index: WeightIndex, encDepth: number): number {
+  const int8 = [...index.tensors.values()].some((t) => t.dtype === 'I8');
+  return Math.min(backend === 'wasm' && !int8 ? 2 : 1, encDepth);
+}
+
 interface CatalogEntry {
   /** Cache id of the entry whose weights are loaded. */
   id: string;

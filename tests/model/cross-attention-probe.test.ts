@@ -38,6 +38,13 @@ beforeAll(async () => {
     debugOutputs: false,
     attention: 'mha',
   });
+  // The app's WASM path: the encoder as two sessions, whose tokens the probe takes.
+  models['onnxruntime-web wasm, encoder in 2 sessions'] = await buildModel(
+    createOrtWebRuntime({ numThreads: 1 }),
+    bytes,
+    config,
+    { debugOutputs: false, encoderParts: 2 },
+  );
   for (const name of CROSS_ATTENTION_CASES) {
     const spec = GOLDEN_CASES.find((s) => s.name === name)!;
     cases.set(name, {
@@ -49,7 +56,12 @@ beforeAll(async () => {
 afterAll(() => Promise.all(Object.values(models).map((m) => m.dispose())));
 
 describe('cross-attention probe vs the reference probabilities', () => {
-  for (const runtime of ['onnxruntime-node', 'onnxruntime-web wasm', 'onnxruntime-node, mha decoder']) {
+  for (const runtime of [
+    'onnxruntime-node',
+    'onnxruntime-web wasm',
+    'onnxruntime-web wasm, encoder in 2 sessions',
+    'onnxruntime-node, mha decoder',
+  ]) {
     it.each(CROSS_ATTENTION_CASES)(`${runtime}: %s, every block and head within 1e-6, rows sum to 1`, async (name) => {
       const { c, attn } = cases.get(name)!;
       const err = await measureCrossAttention(models[runtime], c, attn);

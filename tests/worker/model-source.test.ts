@@ -8,6 +8,7 @@ import { convertCheckpointToFp16, memoryByteWriter, type Fp16Progress } from '..
 import { NodeWeightsCache } from '../../src/weights/cache-node.ts';
 import { probeWebGpu, chooseBackend } from '../../src/worker/backend-select.ts';
 import {
+  encoderPartsFor,
   fp16ProgressInfo,
   localFp16Notice,
   ModelSourceError,
@@ -313,5 +314,24 @@ describe("catalog models with fp16 weights: the cache's fp16 copy, converted onc
     });
     expect(local.notices.join(' ')).toContain("fp16 uses a local file's own weights");
     expect(opened).toEqual(['cache', 'cache']); // a local file never opens the weights cache
+  });
+});
+
+describe('encoder sessions per backend and weights (encoderPartsFor)', () => {
+  const index = (dtype: string) => ({
+    format: 'safetensors' as const,
+    tensors: new Map([
+      ['enc_blocks.0.mlp.fc1.weight', { dtype, shape: [4, 2], byteOffset: 0, byteLength: 8 }],
+      ['enc_norm.weight', { dtype: 'F32', shape: [2], byteOffset: 8, byteLength: 8 }],
+    ]),
+    metadata: {},
+    notes: [],
+  });
+  it('splits the encoder in two on WASM with float weights only, never into more parts than blocks', () => {
+    expect(encoderPartsFor('wasm', index('F32'), 24)).toBe(2);
+    expect(encoderPartsFor('wasm', index('F16'), 24)).toBe(2);
+    expect(encoderPartsFor('wasm', index('I8'), 24)).toBe(1);
+    expect(encoderPartsFor('webgpu', index('F32'), 24)).toBe(1);
+    expect(encoderPartsFor('wasm', index('F32'), 1)).toBe(1);
   });
 });

@@ -12,7 +12,7 @@ import { readWeightIndex } from '../../src/checkpoint/read-weight-index.ts';
 import type { WeightIndex } from '../../src/checkpoint/weight-index.ts';
 import type { BenchJob, BenchWeights, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
-import { weightsSource } from '../../src/worker/model-source.ts';
+import { encoderPartsFor, weightsSource } from '../../src/worker/model-source.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (e: BenchWorkerEvent): void => scope.postMessage(e);
@@ -77,7 +77,8 @@ async function runJob(job: BenchJob): Promise<void> {
       backend: config.backend,
       computeType: config.computeType,
       sessionMemory: config.sessionMemory,
-      encoderParts: config.encoderParts,
+      // The URL path gives ORT the whole file per session: it stays one encoder session, as it was measured.
+      encoderParts: config.encoderParts ?? (wholeFile ? 1 : encoderPartsFor(config.backend, index, m.config.encDepth)),
     });
     partial.sessionCreateMs = performance.now() - t0;
     partial.weightDtypes = model.info.weightDtypes;

@@ -36,7 +36,7 @@ export interface BenchConfig {
   loading?: 'app' | 'url-whole-file';
   /** ORT memory options to measure; unset: Reloc3rModel's defaults. */
   sessionMemory?: SessionMemoryOptions;
-  /** Sessions the encoder is split into (Reloc3rModelOptions.encoderParts); unset: Reloc3rModel's default. */
+  /** Sessions the encoder is split into (Reloc3rModelOptions.encoderParts); unset: the app's (encoderPartsFor). */
   encoderParts?: number;
 }
 
