@@ -5,52 +5,30 @@
  * exported query poses are bit-identical to the first run's; a copy of the folder with one image replaced encodes
  * exactly that one. Settings lists the entry with its size; Clear all empties it. No console errors.
  */
-import { copyFileSync, mkdirSync, mkdtempSync, writeFileSync } from 'node:fs';
+import { mkdtempSync, rmSync } from 'node:fs';
 import { readFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { readPosesJson, writePosesJson } from '../../src/geometry/formats/poses-json.ts';
+import { readPosesJson } from '../../src/geometry/formats/poses-json.ts';
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
-import { dataDir } from '../support/paths.ts';
-import { camToWorldOf, loadGt } from '../support/real-gt.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint } from './support/fixtures.ts';
+import { copyTumQueries, openMapWithGoldenModel, tumRgbViews, writeTumDatabase } from './support/map-folders.ts';
 
-const TUM = join(dataDir, 'tum_fr3_long_office');
 let app: BuiltApp;
 let session: Session;
 let dbDir: string;
 let changedDbDir: string;
 let queryFiles: string[];
+let tmp: string | undefined;
 let firstPoses: { name: string; camToWorld: Mat4Rows }[];
 
 const page = () => session.page;
 const status = async (): Promise<string> => (await page().getByTestId('map-status').textContent()) ?? '';
 const tokenLine = async (): Promise<string> => (await page().getByTestId('map-token-cache').textContent()) ?? '';
 
-function writeDatabase(dir: string, views: ReturnType<typeof loadGt>['views'], replace?: { at: number; by: string }) {
-  mkdirSync(dir, { recursive: true });
-  const base = (p: string) => p.split('/')[1];
-  views.forEach((v, i) => copyFileSync(join(TUM, replace?.at === i ? replace.by : v.image), join(dir, base(v.image))));
-  writeFileSync(
-    join(dir, 'poses.json'),
-    writePosesJson({ frames: views.map((v) => ({ name: base(v.image), camToWorld: camToWorldOf(v) })) }),
-  );
-}
-
 async function loadModel(): Promise<void> {
-  const p = page();
-  await p.goto(`${app.url}#map`);
-  await p.waitForSelector('#app[data-ready="true"]');
-  await p.getByRole('radio', { name: /Local checkpoint file/ }).check();
-  await p.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await p.waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    { timeout: 90_000 },
-  );
-  await p.getByRole('radio', { name: '224', exact: true }).check();
+  await openMapWithGoldenModel(page(), app.url);
 }
 
 /** Opens the folder and the queries, runs with K = 2, returns the exported query poses. */
@@ -70,21 +48,18 @@ async function localize(folder: string): Promise<{ name: string; camToWorld: Mat
 }
 
 beforeAll(async () => {
-  const tmp = mkdtempSync(join(tmpdir(), 'r3-map-cache-e2e-'));
-  const views = loadGt('tum_fr3_long_office').views.filter((v) => v.image.startsWith('rgb_1hz/'));
+  tmp = mkdtempSync(join(tmpdir(), 'r3-map-cache-e2e-'));
+  const views = tumRgbViews();
   const dbViews = [0, 3, 6, 9, 12, 15].map((i) => views[i]);
   dbDir = join(tmp, 'a', 'cache-db');
   changedDbDir = join(tmp, 'b', 'cache-db');
-  writeDatabase(dbDir, dbViews);
+  writeTumDatabase(dbDir, dbViews);
   // Same folder name and poses, database image 2 holds another frame's bytes.
-  writeDatabase(changedDbDir, dbViews, { at: 2, by: views[7].image });
-  const qDir = join(tmp, 'queries');
-  mkdirSync(qDir);
-  queryFiles = [4, 10].map((i) => {
-    const p = join(qDir, views[i].image.split('/')[1]);
-    copyFileSync(join(TUM, views[i].image), p);
-    return p;
-  });
+  writeTumDatabase(changedDbDir, dbViews, { at: 2, by: views[7].image });
+  queryFiles = copyTumQueries(
+    join(tmp, 'queries'),
+    [4, 10].map((i) => views[i]),
+  );
   app = await buildAndServe();
   session = await launch({ viewport: { width: 1360, height: 1000 } });
   await loadModel();
@@ -93,6 +68,7 @@ beforeAll(async () => {
 afterAll(async () => {
   await session?.close();
   await app?.close();
+  if (tmp) rmSync(tmp, { recursive: true, force: true });
 });
 
 describe('map mode token cache (6 TUM frames, 2 queries, small golden checkpoint, 224, WASM)', () => {

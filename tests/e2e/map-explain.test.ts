@@ -8,23 +8,17 @@
  * query, a click on a query's frustum selects it, the size slider and the rays toggle only re-render; no console
  * errors. Writes docs/screenshots/map-explainer.png.
  */
-import { copyFileSync, mkdirSync, mkdtempSync, writeFileSync } from 'node:fs';
 import { readFile } from 'node:fs/promises';
-import { tmpdir } from 'node:os';
-import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { writePosesJson } from '../../src/geometry/formats/poses-json.ts';
 import { maxAbsDiff, type Mat4Rows } from '../../src/geometry/mat4.ts';
 import { explainMotionAverage, type MotionExplanation } from '../../src/geometry/motion-diagnostics.ts';
-import { dataDir, smallModelDir } from '../support/paths.ts';
-import { camToWorldOf, loadGt } from '../support/real-gt.ts';
+import { smallModelDir } from '../support/paths.ts';
 import { runCli } from '../support/run-cli.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint } from './support/fixtures.ts';
+import { openMapWithGoldenModel, tumMapFolders, type MapFolders } from './support/map-folders.ts';
 import { colourCentroid, highlightCentroid } from './support/pixels.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
-const TUM = join(dataDir, 'tum_fr3_long_office');
 /** src/viewer MAP_COLORS.query and .degenerate as RGB. */
 const MAP_QUERY = [0x34, 0xc7, 0x59] as const;
 const MAP_DEGENERATE = [0xff, 0x3b, 0x30] as const;
@@ -47,6 +41,7 @@ let app: BuiltApp;
 let session: Session;
 let dbDir: string;
 let queryFiles: string[];
+let folders: MapFolders | undefined;
 let cli: { queries: CliQuery[] };
 let exported: ExportDoc;
 
@@ -105,24 +100,9 @@ async function expectShownEquals(queryName: string): Promise<void> {
 }
 
 beforeAll(async () => {
-  const tmp = mkdtempSync(join(tmpdir(), 'r3-map-explain-'));
-  dbDir = join(tmp, 'office-db');
-  const qDir = join(tmp, 'queries');
-  mkdirSync(dbDir);
-  mkdirSync(qDir);
-  const views = loadGt('tum_fr3_long_office').views.filter((v) => v.image.startsWith('rgb_1hz/'));
-  const base = (p: string) => p.split('/')[1];
-  const dbViews = [0, 2, 4, 6, 8, 10, 12, 14].map((i) => views[i]);
-  for (const v of dbViews) copyFileSync(join(TUM, v.image), join(dbDir, base(v.image)));
-  writeFileSync(
-    join(dbDir, 'poses.json'),
-    writePosesJson({ frames: dbViews.map((v) => ({ name: base(v.image), camToWorld: camToWorldOf(v) })) }),
-  );
-  queryFiles = [3, 9, 13].map((i) => {
-    const p = join(qDir, base(views[i].image));
-    copyFileSync(join(TUM, views[i].image), p);
-    return p;
-  });
+  folders = tumMapFolders('r3-map-explain-', [0, 2, 4, 6, 8, 10, 12, 14], [3, 9, 13]);
+  ({ dbDir, queryFiles } = folders);
+  const qDir = folders.qDir;
   const [built, r] = await Promise.all([
     buildAndServe(),
     runCli(
@@ -147,22 +127,13 @@ beforeAll(async () => {
   expect(r.status, r.stderr).toBe(0);
   cli = JSON.parse(r.stdout) as typeof cli;
   session = await launch({ viewport: { width: 1360, height: 1000 } });
-  const p = page();
-  await p.goto(`${app.url}#map`);
-  await p.waitForSelector('#app[data-ready="true"]');
-  await p.getByRole('radio', { name: /Local checkpoint file/ }).check();
-  await p.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await p.waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    { timeout: 90_000 },
-  );
-  await p.getByRole('radio', { name: '224', exact: true }).check();
+  await openMapWithGoldenModel(page(), app.url);
 }, 300_000);
 
 afterAll(async () => {
   await session?.close();
   await app?.close();
+  folders?.remove();
 });
 
 describe('map mode Explain (8 TUM frames, 3 queries, top 3, robust, small golden checkpoint, 224, WASM)', () => {

@@ -7,49 +7,31 @@
  * the same database images used; no console errors; no request leaves 127.0.0.1; a folder that is no database
  * gives its message and keeps the loaded one.
  */
-import { copyFileSync, mkdirSync, mkdtempSync, writeFileSync } from 'node:fs';
 import { readFile } from 'node:fs/promises';
-import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readPosesJson } from '../../src/geometry/formats/poses-json.ts';
-import { writePosesJson } from '../../src/geometry/formats/poses-json.ts';
 import { maxAbsDiff, type Mat4Rows } from '../../src/geometry/mat4.ts';
 import { dataDir, smallModelDir } from '../support/paths.ts';
-import { camToWorldOf, loadGt } from '../support/real-gt.ts';
 import { runCli } from '../support/run-cli.ts';
 import { buildAndServe, foreignRequests, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint } from './support/fixtures.ts';
+import { openMapWithGoldenModel, tumMapFolders, type MapFolders } from './support/map-folders.ts';
 
 const TUM = join(dataDir, 'tum_fr3_long_office');
 let app: BuiltApp;
 let session: Session;
 let dbDir: string;
 let queryFiles: string[];
+let folders: MapFolders | undefined;
 let cli: { queries: { name: string; camToWorld: Mat4Rows; database: string[] }[] };
 
 const page = () => session.page;
 const status = async (): Promise<string> => (await page().getByTestId('map-status').textContent()) ?? '';
 
 beforeAll(async () => {
-  const tmp = mkdtempSync(join(tmpdir(), 'r3-map-e2e-'));
-  dbDir = join(tmp, 'office-db');
-  const qDir = join(tmp, 'queries');
-  mkdirSync(dbDir);
-  mkdirSync(qDir);
-  const views = loadGt('tum_fr3_long_office').views.filter((v) => v.image.startsWith('rgb_1hz/'));
-  const base = (p: string) => p.split('/')[1];
-  const dbViews = [0, 2, 4, 6, 8, 10, 12, 14].map((i) => views[i]);
-  for (const v of dbViews) copyFileSync(join(TUM, v.image), join(dbDir, base(v.image)));
-  writeFileSync(
-    join(dbDir, 'poses.json'),
-    writePosesJson({ frames: dbViews.map((v) => ({ name: base(v.image), camToWorld: camToWorldOf(v) })) }),
-  );
-  queryFiles = [3, 9, 13].map((i) => {
-    const p = join(qDir, base(views[i].image));
-    copyFileSync(join(TUM, views[i].image), p);
-    return p;
-  });
+  folders = tumMapFolders('r3-map-e2e-', [0, 2, 4, 6, 8, 10, 12, 14], [3, 9, 13]);
+  ({ dbDir, queryFiles } = folders);
+  const qDir = folders.qDir;
   const [built, r] = await Promise.all([
     buildAndServe(),
     runCli(
@@ -73,25 +55,13 @@ beforeAll(async () => {
   expect(r.status, r.stderr).toBe(0);
   cli = JSON.parse(r.stdout) as typeof cli;
   session = await launch({ viewport: { width: 1360, height: 1000 } });
-  await page().goto(`${app.url}#map`);
-  await page().waitForSelector('#app[data-ready="true"]');
-  await page()
-    .getByRole('radio', { name: /Local checkpoint file/ })
-    .check();
-  await page().getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await page().waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    {
-      timeout: 90_000,
-    },
-  );
-  await page().getByRole('radio', { name: '224', exact: true }).check();
+  await openMapWithGoldenModel(page(), app.url);
 }, 300_000);
 
 afterAll(async () => {
   await session?.close();
   await app?.close();
+  folders?.remove();
 });
 
 describe('map mode (poses-JSON database of 8 TUM frames, 3 queries, small golden checkpoint, 224, WASM)', () => {
