@@ -46,7 +46,15 @@ export default defineConfig({
         bench: resolve(import.meta.dirname, 'web/bench.html'),
       },
       // ORT's pthread workers import their own chunk; it must not contain page code (toolchain.md §5.1).
-      output: { codeSplitting: { groups: [{ name: 'ort', test: /node_modules[\\/]onnxruntime-(web|common)/ }] } },
+      // The CPU-only build (onnxruntime-web/wasm) gets a chunk of its own, so its pthread workers load only it.
+      output: {
+        codeSplitting: {
+          groups: [
+            { name: 'ort-cpu', test: /node_modules[\\/]onnxruntime-web[\\/]dist[\\/]ort\.wasm\./, priority: 2 },
+            { name: 'ort', test: /node_modules[\\/]onnxruntime-(web|common)/, priority: 1 },
+          ],
+        },
+      },
     },
   },
 });

@@ -12,7 +12,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium, type Browser, type Page } from 'playwright-core';
 import { build, preview, type Plugin } from 'vite';
-import type { BenchConfig } from '../../web/bench/protocol.ts';
+import type { BenchConfig, BenchStartTrace } from '../../web/bench/protocol.ts';
 import type { BenchEnvironment } from '../../web/bench/runner.ts';
 import { CHROMIUM_ARGS, CHROMIUM_EXECUTABLE } from '../headless-chromium.ts';
 import { sampleTreeMemory } from './machine.ts';
@@ -57,10 +57,22 @@ export interface ChromiumBackendOptions {
   /** Name of a file given to startChromiumHost. */
   weights: string;
   modelLabel: string;
+  /**
+   * 'url' (default): the file `weights` read by Range requests; 'page-blob': random full-size fp32 weights made
+   * in the page as a Blob (not timed), read by Blob slices as the app's worker reads its cached file.
+   */
+  weightsFrom?: 'url' | 'page-blob';
 }
 
+export type ChromiumBackend = SteppedBackend & {
+  environment: BenchEnvironment;
+  browserVersion: string;
+  /** Where session creation's time went (configurations with `trace`). */
+  startTrace: BenchStartTrace | null;
+};
+
 export interface ChromiumHost {
-  open(o: ChromiumBackendOptions): Promise<SteppedBackend & { environment: BenchEnvironment; browserVersion: string }>;
+  open(o: ChromiumBackendOptions): Promise<ChromiumBackend>;
   close(): Promise<void>;
 }
 
@@ -83,9 +95,7 @@ export async function startChromiumHost(
   if (!base) throw new Error('vite preview gave no URL');
   const browsers = new Set<Browser>();
 
-  async function open(
-    o: ChromiumBackendOptions,
-  ): Promise<SteppedBackend & { environment: BenchEnvironment; browserVersion: string }> {
+  async function open(o: ChromiumBackendOptions): Promise<ChromiumBackend> {
     const before = chromiumChildren();
     const browser = await chromium.launch({ executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS });
     browsers.add(browser);
@@ -111,8 +121,12 @@ export async function startChromiumHost(
       const sampler = root ? sampleTreeMemory(root) : null;
       const url = `${WEIGHTS_PREFIX}${o.weights}`;
       const opened = await page.evaluate(
-        ([config, url, label]) => window.reloc3rBench!.open({ kind: 'url', url, configUrl: null, label }, config),
-        [o.config, url, o.modelLabel] as const,
+        ([config, url, label, blob]) =>
+          window.reloc3rBench!.open(
+            blob ? { kind: 'random-full' } : { kind: 'url', url, configUrl: null, label },
+            config,
+          ),
+        [o.config, url, o.modelLabel, o.weightsFrom === 'page-blob'] as const,
       );
       return {
         id: o.config.id,
@@ -121,6 +135,7 @@ export async function startChromiumHost(
         backend: o.config.backend,
         threads: o.config.threads,
         sessionCreateMs: opened.sessionCreateMs,
+        startTrace: opened.startTrace,
         weightDtypes: [],
         environment,
         browserVersion: browser.version(),

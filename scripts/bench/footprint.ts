@@ -13,7 +13,8 @@ import { convertCheckpointToQ8 } from '../../src/checkpoint/convert-q8.ts';
 import { openFileSource } from '../../src/checkpoint/file-source-node.ts';
 import type { SessionMemoryOptions } from '../../src/model/runtime/types.ts';
 import { fileByteWriter } from '../../src/checkpoint/convert-fp16-node.ts';
-import type { BenchConfig } from '../../web/bench/protocol.ts';
+import type { BenchConfig, BenchStartTrace } from '../../web/bench/protocol.ts';
+import type { SessionStartSummary } from '../../src/bench/session-start.ts';
 import { CliError, log, parseCommandArgs } from '../cli-support.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
 import { ensureRandomCheckpoint } from './checkpoint.ts';
@@ -31,6 +32,9 @@ interface Variant {
   loading: BenchConfig['loading'];
   memory?: SessionMemoryOptions;
   encoderParts?: number;
+  ortBuild?: BenchConfig['ortBuild'];
+  /** Chromium reads random weights made in the page as a Blob (fp32 only), as the app reads its cached file. */
+  pageBlob?: boolean;
 }
 
 const VARIANTS: Record<string, Variant> = {
@@ -64,6 +68,46 @@ const VARIANTS: Record<string, Variant> = {
     loading: 'app',
     encoderParts: 2,
   },
+  'ranges-split2-jsep': {
+    what: "ranges, encoder as 2 sessions, on onnxruntime-web's default build (JSEP WASM, as the app before)",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'default',
+  },
+  'ranges-split2-cpu': {
+    what: 'ranges, encoder as 2 sessions, on the CPU-only build (onnxruntime-web/wasm)',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+  },
+  'ranges-split2-cpu-basic': {
+    what: "ranges, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    memory: { optimization: 'basic' },
+  },
+  'ranges-split2-cpu-noopt': {
+    what: 'ranges, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    memory: { optimization: 'disabled' },
+  },
+  'blob-split2-jsep': {
+    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, JSEP build",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'default',
+    pageBlob: true,
+  },
+  'blob-split2-cpu': {
+    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, CPU-only build",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    pageBlob: true,
+  },
   'ranges-split3': {
     what: 'ranges, encoder as 3 sessions (8 blocks each) created one after the other',
     loading: 'app',
@@ -77,24 +121,31 @@ interface Row {
   what: string;
   node: Measured | { error: string };
   chromium: Measured | { error: string };
+  /** onnxruntime-web WASM in Node (`--node-web`). */
+  nodeWeb?: Measured | { error: string };
 }
 
 interface Measured {
   sessionCreateMs: number;
+  /** Where the creation's time went (Chromium: reads, ORT creates, our JS; node: ORT creates). */
+  startTrace?: BenchStartTrace | { summary: SessionStartSummary };
   pairMs: number;
   finite: boolean;
   peakMemoryMb: number | null;
   memoryNote: string;
 }
 
-async function measure(start: () => Promise<SteppedBackend>): Promise<Measured | { error: string }> {
-  let b: SteppedBackend | null = null;
+async function measure(
+  start: () => Promise<SteppedBackend & { startTrace?: Measured['startTrace'] | null }>,
+): Promise<Measured | { error: string }> {
+  let b: (SteppedBackend & { startTrace?: Measured['startTrace'] | null }) | null = null;
   try {
     b = await start();
     const pair = await b.pair(224);
     const end = await b.finish();
     return {
       sessionCreateMs: b.sessionCreateMs,
+      ...(b.startTrace ? { startTrace: b.startTrace } : {}),
       pairMs: pair.timings.pairMs,
       finite: pair.finite,
       peakMemoryMb: end.peakMemoryMb,
@@ -153,6 +204,27 @@ function markdown(rows: Row[], header: string): string {
       .filter((r) => ok(r.chromium))
       .map((r) => `- ${r.variant}@${r.weights}: ${(r.chromium as Measured).memoryNote}`),
   );
+  const traced = rows.flatMap((r) =>
+    (['chromium', 'node', 'nodeWeb'] as const).flatMap((side) => {
+      const m = r[side];
+      if (!m) return [];
+      return ok(m) && m.startTrace ? [{ r, side, t: m.startTrace.summary }] : [];
+    }),
+  );
+  if (traced.length > 0) {
+    lines.push(
+      '',
+      'Session creation by step (weights read by byte ranges; ORT create = InferenceSession.create; other = our JS: graph build, layout, freeing):',
+      '',
+      '| variant | weights | runtime | total | read | ORT create (per session) | other |',
+      '|---|---|---|---|---|---|---|',
+      ...traced.map(
+        ({ r, side, t }) =>
+          `| ${r.variant} | ${r.weights} | ${side} | ${s(t.totalMs)} | ${s(t.readMs)} | ${s(t.ortCreateMs)} (` +
+          `${t.sessions.map((x) => s(x.ortCreateMs)).join(' + ')}) | ${s(t.otherMs)} |`,
+      ),
+    );
+  }
   return lines.join('\n');
 }
 
@@ -161,6 +233,8 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
     options: {
       variants: { type: 'string', default: 'url-whole-file,ranges,ranges@q8' },
       threads: { type: 'string', default: '2' },
+      'ort-log': { type: 'string' },
+      'node-web': { type: 'boolean' },
       dir: { type: 'string' },
       out: { type: 'string' },
     },
@@ -201,9 +275,25 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
           threads,
           id: 'node-cpu',
           label: 'onnxruntime-node CPU',
+          trace: true,
           log,
         }),
       );
+      const nodeWeb = values['node-web']
+        ? await measure(() =>
+            startNodeBackend({
+              repoRoot,
+              which: 'web',
+              checkpoint: paths.get(file)!,
+              images,
+              threads,
+              id: 'node-web',
+              label: 'onnxruntime-web WASM in Node',
+              trace: true,
+              log,
+            }),
+          )
+        : undefined;
       const config: BenchConfig = {
         id: `chromium-${v.name}`,
         label: `Chromium WASM ${v.name}`,
@@ -213,11 +303,33 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         loading: spec.loading,
         ...(spec.memory ? { sessionMemory: spec.memory } : {}),
         ...(spec.encoderParts ? { encoderParts: spec.encoderParts } : {}),
+        ...(spec.ortBuild ? { ortBuild: spec.ortBuild } : {}),
+        trace: values['ort-log'] ? 'ort-log' : 'steps',
       };
       const chromium = await measure(() =>
-        host.open({ config, weights: file, modelLabel: `random full-size ${v.weights}` }),
+        host.open({
+          config,
+          weights: file,
+          modelLabel: `random full-size ${v.weights}`,
+          ...(spec.pageBlob ? { weightsFrom: 'page-blob' as const } : {}),
+        }),
       );
-      const row = { variant: v.name, weights: v.weights, what: spec.what, node, chromium };
+      const logDir = values['ort-log'];
+      if (logDir && ok(chromium) && chromium.startTrace && 'ortLog' in chromium.startTrace) {
+        mkdirSync(logDir, { recursive: true });
+        const logFile = join(logDir, `ort-${v.name}-${v.weights}.log`);
+        writeFileSync(logFile, `${chromium.startTrace.ortLog.join('\n')}\n`);
+        log(`  ORT log: ${logFile} (${chromium.startTrace.ortLog.length} lines)`);
+        chromium.startTrace = { ...chromium.startTrace, ortLog: [] };
+      }
+      const row = {
+        variant: v.name,
+        weights: v.weights,
+        what: spec.what,
+        node,
+        chromium,
+        ...(nodeWeb ? { nodeWeb } : {}),
+      };
       log(`  -> ${JSON.stringify(row)}`);
       rows.push(row);
     }

@@ -5,6 +5,7 @@
  * It creates the sessions, then runs one pair per request so the driver can alternate backends round by round.
  *
  *   tsx scripts/bench/node-backend.ts --runtime node|web --checkpoint FILE --images A,B [--threads N] [--config FILE]
+ *     [--trace]   (the ready message then has startTrace: the ORT session creations timed)
  *
  * Protocol, one JSON object per line. Out (stdout): {"type":"ready","sessionCreateMs","weightDtypes","runtime",
  * "backend","weightsVia"}, then per request {"type":"pair","timings","finite"}, and {"type":"done","peakMemoryMb"} before it
@@ -21,6 +22,7 @@ import { loadModelNode } from '../../src/model/load-model-node.ts';
 import { ortNodeRuntime } from '../../src/model/runtime/ort-node.ts';
 import { createOrtWebRuntime } from '../../src/model/runtime/ort-web.ts';
 import { peakRssMb } from './machine.ts';
+import { SessionStartTrace } from '../../src/bench/session-start.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
 
 export type NodeBackendRequest = { op: 'pair'; mode: PreprocessMode } | { op: 'finish' };
@@ -37,6 +39,7 @@ async function main(): Promise<void> {
       config: { type: 'string' },
       threads: { type: 'string' },
       images: { type: 'string' },
+      trace: { type: 'boolean' },
     },
   });
   const which = values.runtime;
@@ -48,7 +51,10 @@ async function main(): Promise<void> {
   const threads = values.threads === undefined ? undefined : Number(values.threads);
   const [img1, img2] = values.images.split(',').map((p) => new Uint8Array(readFileSync(p)));
   const config: unknown = values.config ? JSON.parse(readFileSync(values.config, 'utf8')) : null;
-  const runtime = which === 'node' ? ortNodeRuntime : createOrtWebRuntime(threads ? { numThreads: threads } : {});
+  const base = which === 'node' ? ortNodeRuntime : createOrtWebRuntime(threads ? { numThreads: threads } : {});
+  // The trace begins a little before loadModelNode's clock (the index read), so its total is the larger.
+  const trace = values.trace ? new SessionStartTrace() : null;
+  const runtime = trace ? trace.runtime(base) : base;
   const source = { weightsPath: values.checkpoint, configJson: config, label: values.checkpoint, notice: null };
   const loaded = await loadModelNode(source, {
     runtime,
@@ -66,6 +72,7 @@ async function main(): Promise<void> {
     runtime: runtime.name,
     backend: model.info.backend,
     weightsVia,
+    ...(trace ? { startTrace: { summary: trace.summary() } } : {}),
   });
   const decode = (i: 0 | 1) => decodeImageBytes(i === 0 ? img1 : img2);
   for await (const line of createInterface({ input: process.stdin })) {

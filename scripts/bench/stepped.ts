@@ -7,6 +7,7 @@ import { spawn, type ChildProcessWithoutNullStreams } from 'node:child_process';
 import { createInterface } from 'node:readline';
 import { join } from 'node:path';
 import type { PairRunTimings } from '../../src/bench/stages.ts';
+import type { SessionStartSummary } from '../../src/bench/session-start.ts';
 
 export interface SteppedBackend {
   id: string;
@@ -32,6 +33,8 @@ type ChildMessage =
       backend: 'cpu' | 'wasm';
       /** How the weights reached the sessions (loadModelNode). */
       weightsVia?: string;
+      /** With --trace: where the creation's time went. */
+      startTrace?: { summary: SessionStartSummary };
     }
   | { type: 'pair'; timings: PairRunTimings; finite: boolean }
   | { type: 'done'; peakMemoryMb: number }
@@ -48,10 +51,14 @@ export interface NodeBackendOptions {
   log: (line: string) => void;
   /** config.json of a non-official architecture (tests use the small golden model). */
   config?: string;
+  /** Time the ORT session creations (node-backend.ts --trace). */
+  trace?: boolean;
 }
 
 /** Starts node-backend.ts and waits until its sessions exist. */
-export function startNodeBackend(o: NodeBackendOptions): Promise<SteppedBackend> {
+export function startNodeBackend(
+  o: NodeBackendOptions,
+): Promise<SteppedBackend & { startTrace: { summary: SessionStartSummary } | null }> {
   const child: ChildProcessWithoutNullStreams = spawn(
     process.execPath,
     [
@@ -67,6 +74,7 @@ export function startNodeBackend(o: NodeBackendOptions): Promise<SteppedBackend>
       '--threads',
       String(o.threads),
       ...(o.config ? ['--config', o.config] : []),
+      ...(o.trace ? ['--trace'] : []),
     ],
     { cwd: o.repoRoot, stdio: ['pipe', 'pipe', 'pipe'] },
   );
@@ -108,6 +116,7 @@ export function startNodeBackend(o: NodeBackendOptions): Promise<SteppedBackend>
         backend: ready.backend,
         threads: o.threads,
         sessionCreateMs: ready.sessionCreateMs,
+        startTrace: ready.startTrace ?? null,
         weightDtypes: ready.weightDtypes,
         async pair(mode) {
           const m = await ask({ op: 'pair', mode });

@@ -153,12 +153,20 @@ export const BENCH_FOOTPRINT_USAGE = `reloc3r bench footprint [options]
 Footprint and start time of the full-size model in Chromium WASM, one way of loading it per variant: for each,
 onnxruntime-node CPU creates its sessions and runs one 224 pair (own process), then a fresh headless Chromium does
 the same on the app's bench page; prints session creation, pair time, their ratios to onnxruntime-node, the
-Chromium process tree's peak PSS and Node's peak RSS. One process at a time; Chromium needs up to ~5 GB.
+Chromium process tree's peak PSS and Node's peak RSS, and session creation by step (weights read, each ORT
+InferenceSession.create, our JS between them). One process at a time; Chromium needs up to ~5 GB.
 Its random checkpoints (fp32, fp16, q8) go into --dir.
 
   --variants LIST   NAME[@fp16|@q8],...: url-whole-file, ranges, ranges-prepack, ranges-no-prepack,
                     ranges-arena, ranges-basic-opt, ranges-split2, ranges-split3 (encoder as 2 or 3
-                    sessions)                               default url-whole-file,ranges,ranges@q8
+                    sessions), ranges-split2-jsep / ranges-split2-cpu (on onnxruntime-web's default JSEP
+                    build / its CPU-only build), ranges-split2-cpu-basic / -noopt (the CPU-only build
+                    with graph optimisation 'basic' / disabled), blob-split2-jsep / blob-split2-cpu
+                    (Chromium reads a Blob of random weights made in the page, as the app its cache; fp32)
+                                                            default url-whole-file,ranges,ranges@q8
+  --node-web        also onnxruntime-web WASM in Node per variant (its own process)
+  --ort-log DIR     keep ORT's verbose log of each Chromium session creation there, one file per variant
+                    (timestamps in ms since the creation began; verbose logging itself slows it)
   --threads N       WASM and onnxruntime-node threads                         default 2
   --dir DIR         where the checkpoints go                                  default <tmp>/reloc3r-footprint
   --out FILE.md     also write the markdown (with the raw JSON) there`;

@@ -13,9 +13,10 @@ const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (event: CalibrationEvent): void => scope.postMessage(event);
 
 async function calibrate(req: CalibrationRequest): Promise<void> {
-  // ORT is imported lazily, as in the inference worker: its own chunk, which its pthread workers import.
-  const { createOrtWebRuntime, ortWebFacts } = await import('../model/runtime/ort-web.ts');
-  const runtime = createOrtWebRuntime({ numThreads: req.threads });
+  // ORT is imported lazily, as in the inference worker: its own chunk, which its pthread workers import. The
+  // build the inference worker's WASM sessions use (ortBuildFor), so the timing is of the kernels that will run.
+  const { createOrtWebCpuRuntime, ortWebCpuFacts: ortWebFacts } = await import('../model/runtime/ort-web-cpu.ts');
+  const runtime = createOrtWebCpuRuntime({ numThreads: req.threads });
   post({ type: 'status', message: `${req.threads} thread${req.threads === 1 ? '' : 's'}: building the test graphs…` });
   const sessions: { session: InferenceSession; feeds: Record<string, Tensor>; times: number[] }[] = [];
   for (const dtype of ['fp32', 'q8'] as const) {

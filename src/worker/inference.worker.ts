@@ -32,6 +32,8 @@ import {
   resolveForLoad,
   encoderPartsFor,
   weightsSource,
+  ortBuildFor,
+  type OrtBuild,
   type ResolvedCheckpoint,
 } from './model-source.ts';
 import { poseDifferenceDeg } from '../geometry/pose-summary.ts';
@@ -78,22 +80,41 @@ function capabilities(): Promise<Capabilities> {
   return capabilitiesPromise;
 }
 
-let runtimePromise: Promise<OrtRuntime> | null = null;
+/** One ORT build per backend (ortBuildFor): a session takes only its own build's tensors. */
+const runtimes = new Map<OrtBuild, Promise<{ runtime: OrtRuntime; facts: () => { wasmThreads: number | null } }>>();
 let ortFacts: (() => { wasmThreads: number | null }) | null = null;
 /** ORT is imported lazily: its own chunk, which its pthread workers import without running this file. */
-function runtime(): Promise<OrtRuntime> {
-  runtimePromise ??= import('../model/runtime/ort-web.ts').then((m) => {
-    ortFacts = m.ortWebFacts;
-    return m.createOrtWebRuntime({ numThreads: threads });
+function runtime(backend: RunBackend): Promise<OrtRuntime> {
+  const build = ortBuildFor(backend);
+  let got = runtimes.get(build);
+  if (!got) {
+    got = (
+      build === 'cpu'
+        ? import('../model/runtime/ort-web-cpu.ts').then((m) => ({
+            runtime: m.createOrtWebCpuRuntime({ numThreads: threads }),
+            facts: m.ortWebCpuFacts,
+          }))
+        : import('../model/runtime/ort-web.ts').then((m) => ({
+            runtime: m.createOrtWebRuntime({ numThreads: threads }),
+            facts: m.ortWebFacts,
+          }))
+    ).catch((e: unknown) => {
+      runtimes.delete(build);
+      throw e;
+    });
+    runtimes.set(build, got);
+  }
+  return got.then((r) => {
+    ortFacts = r.facts;
+    return r.runtime;
   });
-  return runtimePromise;
 }
 
 /** Why `threads` (from the page), shown with the loaded model. */
 let threadsWhy: string | undefined;
 /** Sets the threads ORT will start with; no effect once it has started (it fixes them per instance). */
 function setThreads(n: number, why: string | undefined): void {
-  if (runtimePromise !== null) return;
+  if (runtimes.size > 0) return;
   threads = scope.crossOriginIsolated ? Math.max(1, Math.floor(n)) : 1;
   threadsWhy = why;
 }
@@ -143,7 +164,7 @@ async function createModel(
   dtype: DtypePreference,
 ): Promise<Reloc3rModel> {
   return Reloc3rModel.create({
-    runtime: await runtime(),
+    runtime: await runtime(backend),
     config: resolved.config,
     index: resolved.index,
     // The probe session built later reads its ranges from the same Blob, which lives as long as the model.

@@ -109,6 +109,18 @@ export function encoderPartsFor(backend: 'wasm' | 'webgpu', index: WeightIndex, 
   return Math.min(backend === 'wasm' && !int8 ? 2 : 1, encDepth);
 }
 
+/** The onnxruntime-web build a backend's sessions run on: 'cpu' = onnxruntime-web/wasm, 'default' = with JSEP. */
+export type OrtBuild = 'cpu' | 'default';
+
+/**
+ * WASM sessions run on the CPU-only build: in Chromium its plain WASM spends about half the ORT time creating the
+ * full-size fp32 sessions, and pairs are faster too, than the default build's JSEP WASM, with bit-identical
+ * outputs (results/session-start-2026-12-16.md); WebGPU needs JSEP.
+ */
+export function ortBuildFor(backend: 'wasm' | 'webgpu'): OrtBuild {
+  return backend === 'wasm' ? 'cpu' : 'default';
+}
+
 interface CatalogEntry {
   /** Cache id of the entry whose weights are loaded. */
   id: string;

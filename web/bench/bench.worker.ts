@@ -10,7 +10,9 @@ import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
 import { blobSource, type ByteSource } from '../../src/checkpoint/byte-source.ts';
 import { readWeightIndex } from '../../src/checkpoint/read-weight-index.ts';
 import type { WeightIndex } from '../../src/checkpoint/weight-index.ts';
-import type { BenchJob, BenchWeights, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
+import type { BenchJob, BenchStartTrace, BenchWeights, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
+import { SessionStartTrace } from '../../src/bench/session-start.ts';
+import type { OrtRuntime } from '../../src/model/runtime/types.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
 import { encoderPartsFor, weightsSource } from '../../src/worker/model-source.ts';
 
@@ -34,6 +36,22 @@ function sourceOf(weights: BenchWeights, size: number): ByteSource {
 
 async function indexOf(weights: BenchWeights, size: number): Promise<WeightIndex> {
   return readWeightIndex(sourceOf(weights, size));
+}
+
+/** Keeps every console line from now on with its time (ORT's log; nothing is printed, which would slow it). */
+function captureConsole(): Array<[number, string]> {
+  const lines: Array<[number, string]> = [];
+  for (const k of ['log', 'info', 'warn', 'error', 'debug'] as const)
+    console[k] = (...args: unknown[]) => void lines.push([performance.now(), args.map(String).join(' ')]);
+  return lines;
+}
+
+/** The ORT build a configuration runs on, imported lazily so its pthread workers never run this file's top level. */
+async function ortRuntime(build: 'cpu' | 'default', threads: number, verbose: boolean): Promise<OrtRuntime> {
+  const options = { numThreads: threads, ...(verbose ? { logLevel: 'verbose' as const } : {}) };
+  return build === 'cpu'
+    ? (await import('../../src/model/runtime/ort-web-cpu.ts')).createOrtWebCpuRuntime(options)
+    : (await import('../../src/model/runtime/ort-web.ts')).createOrtWebRuntime(options);
 }
 
 async function runJob(job: BenchJob): Promise<void> {
@@ -64,16 +82,18 @@ async function runJob(job: BenchJob): Promise<void> {
         : sourceOf(m.weights, m.weightsBytes);
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
-    // ORT is imported here, lazily, so its pthread workers never run this file's top level.
-    const { createOrtWebRuntime } = await import('../../src/model/runtime/ort-web.ts');
-    const runtime = createOrtWebRuntime({ numThreads: config.threads });
+    const ortBuild = config.ortBuild ?? 'default';
+    const ortLog = config.trace === 'ort-log' ? captureConsole() : null;
+    const runtime = await ortRuntime(ortBuild, config.threads, ortLog !== null);
     post({ type: 'status', message: `${config.label}: creating the sessions` });
+    const trace = config.trace ? new SessionStartTrace() : null;
     const t0 = performance.now();
+    const weights = ranges ? (trace ? trace.source(ranges) : ranges) : null;
     model = await Reloc3rModel.create({
-      runtime,
+      runtime: trace ? trace.runtime(runtime) : runtime,
       config: m.config,
       index,
-      ...(ranges ? { weights: ranges } : { weights: url, layout: 'whole-file' }),
+      ...(weights ? { weights } : { weights: url, layout: 'whole-file' }),
       backend: config.backend,
       computeType: config.computeType,
       sessionMemory: config.sessionMemory,
@@ -82,7 +102,14 @@ async function runJob(job: BenchJob): Promise<void> {
     });
     partial.sessionCreateMs = performance.now() - t0;
     partial.weightDtypes = model.info.weightDtypes;
-    post({ type: 'created', sessionCreateMs: partial.sessionCreateMs });
+    const startTrace: BenchStartTrace | undefined = trace
+      ? {
+          summary: trace.summary(),
+          ortBuild,
+          ortLog: (ortLog ?? []).map(([t, text]) => `${(t - trace.t0).toFixed(1)} ${text}`),
+        }
+      : undefined;
+    post({ type: 'created', sessionCreateMs: partial.sessionCreateMs, startTrace });
     if (m.weights.kind === 'blob') URL.revokeObjectURL(url);
     if (job.stepwise) {
       stepModel = { model, job, run: partial };

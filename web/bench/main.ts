@@ -10,7 +10,7 @@ import { fetchExamplePair } from '../pair/example-pair.ts';
 import { sizeLabel, type BackendBenchRun, type PairRunTimings } from '../../src/bench/stages.ts';
 import { adapterInfo, adapterSummary, type AdapterInfo, type GpuForInfo } from './adapter-info.ts';
 import { cachedModels, prepareModel, randomModelBytes, type BenchModelChoice } from './models.ts';
-import type { BenchConfig } from './protocol.ts';
+import type { BenchConfig, BenchStartTrace } from './protocol.ts';
 import {
   BenchCancelled,
   openStepSession,
@@ -34,7 +34,7 @@ export interface BenchPageApi {
   open(
     model: BenchModelChoice,
     config: BenchConfig,
-  ): Promise<{ handle: number; sessionCreateMs: number; modelLabel: string }>;
+  ): Promise<{ handle: number; sessionCreateMs: number; startTrace: BenchStartTrace | null; modelLabel: string }>;
   pair(handle: number, mode: 224 | 512): Promise<{ timings: PairRunTimings; finite: boolean }>;
   finish(handle: number): Promise<BackendBenchRun>;
 }
@@ -420,7 +420,7 @@ async function start(root: HTMLElement): Promise<void> {
       const s = await openStepSession(model, config, await fetchExamplePair(), { onEvent });
       const handle = nextHandle++;
       sessions.set(handle, s);
-      return { handle, sessionCreateMs: s.sessionCreateMs, modelLabel: model.label };
+      return { handle, sessionCreateMs: s.sessionCreateMs, startTrace: s.startTrace, modelLabel: model.label };
     },
     pair: async (handle, mode) => session(handle).pair(mode),
     async finish(handle) {

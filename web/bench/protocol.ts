@@ -6,6 +6,7 @@
 import type { BackendBenchRun, PairBenchProgress, PairRunTimings } from '../../src/bench/stages.ts';
 import type { Reloc3rConfig } from '../../src/model/config.ts';
 import type { SessionMemoryOptions } from '../../src/model/runtime/types.ts';
+import type { SessionStartSummary } from '../../src/bench/session-start.ts';
 
 /** The weights as the worker gets them: a Blob (generated, cached or opened here) or a URL ORT fetches itself. */
 export type BenchWeights = { kind: 'blob'; blob: Blob } | { kind: 'url'; url: string };
@@ -38,6 +39,19 @@ export interface BenchConfig {
   sessionMemory?: SessionMemoryOptions;
   /** Sessions the encoder is split into (Reloc3rModelOptions.encoderParts); unset: the app's (encoderPartsFor). */
   encoderParts?: number;
+  /** onnxruntime-web build of WASM sessions: 'cpu' (onnxruntime-web/wasm) or 'default' (JSEP); unset: the app's. */
+  ortBuild?: 'cpu' | 'default';
+  /** Time each weights read and ORT session creation ('steps'), and also keep ORT's verbose log ('ort-log'). */
+  trace?: 'steps' | 'ort-log';
+}
+
+/** What a traced configuration reports with its sessions (BenchConfig.trace). */
+export interface BenchStartTrace {
+  summary: SessionStartSummary;
+  /** The ORT build the sessions ran on. */
+  ortBuild: 'cpu' | 'default';
+  /** ORT log lines, each `<ms since the trace began> <text>` ('ort-log' only). */
+  ortLog: string[];
 }
 
 export interface BenchJob {
@@ -60,7 +74,7 @@ export type BenchWorkerRequest =
 
 export type BenchWorkerEvent =
   | { type: 'status'; message: string }
-  | { type: 'created'; sessionCreateMs: number }
+  | { type: 'created'; sessionCreateMs: number; startTrace?: BenchStartTrace }
   | { type: 'progress'; mode: 224 | 512; progress: PairBenchProgress }
   /** One resolution finished: the run so far (for a live table). */
   | { type: 'partial'; run: BackendBenchRun }

@@ -8,7 +8,14 @@ import type { Reloc3rConfig } from '../../src/model/config.ts';
 import type { AdapterInfo } from './adapter-info.ts';
 import { EXAMPLE_PAIR, fetchExamplePair } from '../pair/example-pair.ts';
 import { prepareModel, type BenchModelChoice } from './models.ts';
-import type { BenchConfig, BenchJob, BenchModel, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
+import type {
+  BenchConfig,
+  BenchJob,
+  BenchModel,
+  BenchStartTrace,
+  BenchWorkerEvent,
+  BenchWorkerRequest,
+} from './protocol.ts';
 
 export const REPORT_KIND = 'reloc3r-bench-page';
 
@@ -152,6 +159,8 @@ function runInWorker(
 export interface StepSession {
   readonly config: BenchConfig;
   readonly sessionCreateMs: number;
+  /** Where the creation's time went (configurations with `trace`). */
+  readonly startTrace: BenchStartTrace | null;
   readonly weightDtypes: string[];
   pair(mode: 224 | 512): Promise<{ timings: PairRunTimings; finite: boolean }>;
   /** Reads memory (a snapshot requested when the sessions were created), then terminates the worker. */
@@ -203,6 +212,7 @@ export function openStepSession(
       return {
         config,
         sessionCreateMs: created.sessionCreateMs,
+        startTrace: created.startTrace ?? null,
         get weightDtypes() {
           return weightDtypes;
         },
