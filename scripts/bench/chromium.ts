@@ -10,7 +10,7 @@ import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import type { IncomingMessage, ServerResponse } from 'node:http';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium, type Browser, type Page } from 'playwright-core';
+import { chromium, type Browser, type BrowserContext, type Page } from 'playwright-core';
 import { build, preview, type Plugin } from 'vite';
 import type { BenchConfig, BenchStartTrace } from '../../web/bench/protocol.ts';
 import type { BenchEnvironment } from '../../web/bench/runner.ts';
@@ -58,10 +58,13 @@ export interface ChromiumBackendOptions {
   weights: string;
   modelLabel: string;
   /**
-   * 'url' (default): the file `weights` read by Range requests; 'page-blob': random full-size fp32 weights made
-   * in the page as a Blob (not timed), read by Blob slices as the app's worker reads its cached file.
+   * 'url' (default): the file `weights` read by Range requests; 'opfs': the file copied once into OPFS (not
+   * timed; a persistent profile, since a fresh context's quota is too small), read by Blob slices of its OPFS
+   * File, as the app's worker reads its cached file.
    */
-  weightsFrom?: 'url' | 'page-blob';
+  weightsFrom?: 'url' | 'opfs';
+  /** Profile folder for 'opfs' (kept between runs so the copy is made once). */
+  profileDir?: string;
 }
 
 export type ChromiumBackend = SteppedBackend & {
@@ -93,19 +96,36 @@ export async function startChromiumHost(
   });
   const base = server.resolvedUrls?.local[0];
   if (!base) throw new Error('vite preview gave no URL');
-  const browsers = new Set<Browser>();
+  /** What closes each open browser (a launched one, or a persistent context's). */
+  const closers = new Set<() => Promise<void>>();
 
   async function open(o: ChromiumBackendOptions): Promise<ChromiumBackend> {
     const before = chromiumChildren();
-    const browser = await chromium.launch({ executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS });
-    browsers.add(browser);
+    const launch = { executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS };
+    let page: Page;
+    let browserVersion: string;
+    let close: () => Promise<void>;
+    if (o.weightsFrom === 'opfs') {
+      if (!o.profileDir) throw new Error("weightsFrom 'opfs' needs a profileDir");
+      const context: BrowserContext = await chromium.launchPersistentContext(o.profileDir, launch);
+      close = () => context.close();
+      page = context.pages()[0] ?? (await context.newPage());
+      browserVersion = await page.evaluate(() => navigator.userAgent.match(/Chrome\/([\d.]+)/)?.[1] ?? 'unknown');
+    } else {
+      const browser: Browser = await chromium.launch(launch);
+      close = () => browser.close();
+      page = await browser.newPage();
+      browserVersion = browser.version();
+    }
+    closers.add(close);
     const root = [...chromiumChildren()].find((pid) => !before.has(pid));
     const closeBrowser = async (): Promise<void> => {
-      browsers.delete(browser);
-      await browser.close();
+      closers.delete(close);
+      await close();
     };
+    // Stopped on every way out: a running sampler keeps the driver's process alive.
+    let sampler: ReturnType<typeof sampleTreeMemory> | null = null;
     try {
-      const page: Page = await browser.newPage();
       page.on('console', (m) => {
         const text = m.text();
         if (text.startsWith('[bench]')) log(`  chromium: ${text.slice(8)}`);
@@ -118,15 +138,15 @@ export async function startChromiumHost(
       if (!environment.crossOriginIsolated)
         throw new Error('the benchmark page is not cross-origin isolated: WASM threads would be off');
       const idle = root ? sampleTreeMemory(root).stop() : null;
-      const sampler = root ? sampleTreeMemory(root) : null;
+      sampler = root ? sampleTreeMemory(root) : null;
       const url = `${WEIGHTS_PREFIX}${o.weights}`;
       const opened = await page.evaluate(
-        ([config, url, label, blob]) =>
+        ([config, url, label, opfs]) =>
           window.reloc3rBench!.open(
-            blob ? { kind: 'random-full' } : { kind: 'url', url, configUrl: null, label },
+            opfs ? { kind: 'opfs', url, label } : { kind: 'url', url, configUrl: null, label },
             config,
           ),
-        [o.config, url, o.modelLabel, o.weightsFrom === 'page-blob'] as const,
+        [o.config, url, o.modelLabel, o.weightsFrom === 'opfs'] as const,
       );
       return {
         id: o.config.id,
@@ -138,7 +158,7 @@ export async function startChromiumHost(
         startTrace: opened.startTrace,
         weightDtypes: [],
         environment,
-        browserVersion: browser.version(),
+        browserVersion,
         pair: (mode) => page.evaluate(([h, m]) => window.reloc3rBench!.pair(h, m), [opened.handle, mode] as const),
         async finish() {
           const run = await page.evaluate((h) => window.reloc3rBench!.finish(h), opened.handle);
@@ -159,6 +179,7 @@ export async function startChromiumHost(
         },
       };
     } catch (e) {
+      sampler?.stop();
       await closeBrowser();
       throw e;
     }
@@ -167,7 +188,7 @@ export async function startChromiumHost(
   return {
     open,
     async close() {
-      for (const b of [...browsers]) await b.close();
+      for (const c of [...closers]) await c();
       await server.close();
       rmSync(outDir, { recursive: true, force: true });
     },

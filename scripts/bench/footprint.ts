@@ -33,8 +33,11 @@ interface Variant {
   memory?: SessionMemoryOptions;
   encoderParts?: number;
   ortBuild?: BenchConfig['ortBuild'];
-  /** Chromium reads random weights made in the page as a Blob (fp32 only), as the app reads its cached file. */
-  pageBlob?: boolean;
+  concurrentReads?: number;
+  /** false: no OrtRuntime.prepare (ORT starts inside the first session's creation). */
+  prepare?: boolean;
+  /** Chromium reads the file from OPFS (copied there once, a persistent profile), as the app its cached file. */
+  opfs?: boolean;
 }
 
 const VARIANTS: Record<string, Variant> = {
@@ -80,33 +83,59 @@ const VARIANTS: Record<string, Variant> = {
     encoderParts: 2,
     ortBuild: 'cpu',
   },
-  'ranges-split2-cpu-basic': {
-    what: "ranges, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
+  'opfs-split2-cpu-noprepare': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, ORT started by the first session (no OrtRuntime.prepare)',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    opfs: true,
+    prepare: false,
+  },
+  'opfs-split2-cpu-reads1': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, one 64 MiB Blob piece read at a time',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    opfs: true,
+    concurrentReads: 1,
+  },
+  'opfs-split2-cpu-reads4': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, four 64 MiB Blob pieces in flight',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    opfs: true,
+    concurrentReads: 4,
+  },
+  'opfs-split2-cpu-basic': {
+    what: "OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
     memory: { optimization: 'basic' },
+    opfs: true,
   },
-  'ranges-split2-cpu-noopt': {
-    what: 'ranges, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
+  'opfs-split2-cpu-noopt': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
     memory: { optimization: 'disabled' },
+    opfs: true,
   },
-  'blob-split2-jsep': {
-    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, JSEP build",
+  'opfs-split2-jsep': {
+    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, default (JSEP) build",
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'default',
-    pageBlob: true,
+    opfs: true,
   },
-  'blob-split2-cpu': {
-    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, CPU-only build",
+  'opfs-split2-cpu': {
+    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, CPU-only build",
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
-    pageBlob: true,
+    opfs: true,
   },
   'ranges-split3': {
     what: 'ranges, encoder as 3 sessions (8 blocks each) created one after the other',
@@ -304,6 +333,8 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         ...(spec.memory ? { sessionMemory: spec.memory } : {}),
         ...(spec.encoderParts ? { encoderParts: spec.encoderParts } : {}),
         ...(spec.ortBuild ? { ortBuild: spec.ortBuild } : {}),
+        ...(spec.prepare === false ? { prepare: false } : {}),
+        ...(spec.concurrentReads ? { concurrentReads: spec.concurrentReads } : {}),
         trace: values['ort-log'] ? 'ort-log' : 'steps',
       };
       const chromium = await measure(() =>
@@ -311,7 +342,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
           config,
           weights: file,
           modelLabel: `random full-size ${v.weights}`,
-          ...(spec.pageBlob ? { weightsFrom: 'page-blob' as const } : {}),
+          ...(spec.opfs ? { weightsFrom: 'opfs' as const, profileDir: join(dir, 'chromium-profile') } : {}),
         }),
       );
       const logDir = values['ort-log'];

@@ -160,9 +160,12 @@ Its random checkpoints (fp32, fp16, q8) go into --dir.
   --variants LIST   NAME[@fp16|@q8],...: url-whole-file, ranges, ranges-prepack, ranges-no-prepack,
                     ranges-arena, ranges-basic-opt, ranges-split2, ranges-split3 (encoder as 2 or 3
                     sessions), ranges-split2-jsep / ranges-split2-cpu (on onnxruntime-web's default JSEP
-                    build / its CPU-only build), ranges-split2-cpu-basic / -noopt (the CPU-only build
-                    with graph optimisation 'basic' / disabled), blob-split2-jsep / blob-split2-cpu
-                    (Chromium reads a Blob of random weights made in the page, as the app its cache; fp32)
+                    build / its CPU-only build), opfs-split2-cpu-basic / -noopt (OPFS, CPU-only
+                    build, graph optimisation 'basic' / disabled), opfs-split2-cpu-noprepare (ORT not
+                    started ahead of the first session), opfs-split2-cpu-reads1 / -reads4 (1 or 4
+                    Blob pieces in flight), opfs-split2-jsep / opfs-split2-cpu
+                    (Chromium reads the file from OPFS, as the app its cache: copied once into a profile
+                    kept in --dir/chromium-profile)
                                                             default url-whole-file,ranges,ranges@q8
   --node-web        also onnxruntime-web WASM in Node per variant (its own process)
   --ort-log DIR     keep ORT's verbose log of each Chromium session creation there, one file per variant

@@ -163,8 +163,10 @@ async function createModel(
   backend: RunBackend,
   dtype: DtypePreference,
 ): Promise<Reloc3rModel> {
+  const rt = await runtime(backend);
+  rt.prepare?.(backend);
   return Reloc3rModel.create({
-    runtime: await runtime(backend),
+    runtime: rt,
     config: resolved.config,
     index: resolved.index,
     // The probe session built later reads its ranges from the same Blob, which lives as long as the model.

@@ -78,7 +78,9 @@ async function runJob(job: BenchJob): Promise<void> {
     const ranges = wholeFile
       ? null
       : m.weights.kind === 'blob'
-        ? weightsSource(m.weights.blob)
+        ? config.concurrentReads
+          ? blobSource(m.weights.blob, { concurrentReads: config.concurrentReads })
+          : weightsSource(m.weights.blob)
         : sourceOf(m.weights, m.weightsBytes);
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
@@ -88,6 +90,7 @@ async function runJob(job: BenchJob): Promise<void> {
     post({ type: 'status', message: `${config.label}: creating the sessions` });
     const trace = config.trace ? new SessionStartTrace() : null;
     const t0 = performance.now();
+    if (config.prepare !== false) runtime.prepare?.(config.backend);
     const weights = ranges ? (trace ? trace.source(ranges) : ranges) : null;
     model = await Reloc3rModel.create({
       runtime: trace ? trace.runtime(runtime) : runtime,

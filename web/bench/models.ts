@@ -5,7 +5,9 @@
  * - random-full: random weights with the official architecture and key layout (1.7 GB fp32), generated in the
  *   page (a few seconds; the Blob is disk-backed in Chromium). Same operations, hence the same speed, as the real model;
  * - cached: a catalog model (Reloc3r-224 / Reloc3r-512) already in this app's weights cache (never downloaded here);
- * - url: a checkpoint URL given in the page address (`?weights=URL[&config=URL]`; what `npm run bench` uses).
+ * - url: a checkpoint URL given in the page address (`?weights=URL[&config=URL]`; what `npm run bench` uses);
+ * - opfs: a checkpoint URL copied once into this origin's OPFS (reused while its size matches), then read as the
+ *   app reads its cached file: a File of OPFS (needs a profile with disk quota; `bench footprint` opfs variants).
  */
 import { DEFAULT_RELOC3R_CONFIG, parseReloc3rConfig, type Reloc3rConfig } from '../../src/model/config.ts';
 import { randomCheckpointChunks, randomCheckpointLayout } from '../../src/bench/random-checkpoint.ts';
@@ -29,7 +31,8 @@ export type BenchModelChoice =
   | { kind: 'random-small' }
   | { kind: 'random-full' }
   | { kind: 'cached'; model: ModelId }
-  | { kind: 'url'; url: string; configUrl: string | null; config?: Reloc3rConfig; label?: string };
+  | { kind: 'url'; url: string; configUrl: string | null; config?: Reloc3rConfig; label?: string }
+  | { kind: 'opfs'; url: string; label?: string };
 
 export function randomModelBytes(kind: 'random-small' | 'random-full'): number {
   return randomCheckpointLayout(kind === 'random-small' ? SMALL_CONFIG : DEFAULT_RELOC3R_CONFIG).size;
@@ -83,6 +86,26 @@ async function sizeOfUrl(url: string): Promise<number> {
   return total;
 }
 
+/** The file at `url` as a File of this origin's OPFS (`reloc3r-bench/<name>`), copied there once (streamed). */
+async function opfsCopyOf(url: string, onProgress?: (message: string) => void): Promise<File> {
+  const size = await sizeOfUrl(url);
+  const root = await navigator.storage.getDirectory();
+  const dir = await root.getDirectoryHandle('reloc3r-bench', { create: true });
+  const name = decodeURIComponent(new URL(url, location.href).pathname.split('/').pop() || 'weights');
+  const handle = await dir.getFileHandle(name, { create: true });
+  const have = await handle.getFile();
+  if (have.size === size) return have;
+  const res = await fetch(url);
+  if (!res.ok || !res.body) throw new Error(`weights: HTTP ${res.status} for ${url}`);
+  const t0 = performance.now();
+  onProgress?.(`Copying ${name} (${(size / 1e6).toFixed(0)} MB) into OPFS once`);
+  await res.body.pipeTo(await handle.createWritable({ keepExistingData: false }));
+  onProgress?.(`Copied into OPFS in ${((performance.now() - t0) / 1000).toFixed(1)} s`);
+  const got = await handle.getFile();
+  if (got.size !== size) throw new Error(`OPFS copy of ${name}: ${got.size} of ${size} bytes (storage full?)`);
+  return got;
+}
+
 /** Resolves a choice into what the worker needs. */
 export async function prepareModel(
   choice: BenchModelChoice,
@@ -126,6 +149,16 @@ export async function prepareModel(
         config,
         weights: { kind: 'blob', blob },
         weightsBytes: blob.size,
+      };
+    }
+    case 'opfs': {
+      const file = await opfsCopyOf(choice.url, onProgress);
+      return {
+        label: choice.label ?? `checkpoint copied into OPFS from ${choice.url}`,
+        source: 'opfs',
+        config: { ...DEFAULT_RELOC3R_CONFIG },
+        weights: { kind: 'blob', blob: file },
+        weightsBytes: file.size,
       };
     }
     case 'url': {

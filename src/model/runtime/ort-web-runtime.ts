@@ -4,6 +4,7 @@
  * tensors made by its own build. WASM threads are a per-build setting, fixed before that build's first session.
  */
 import type * as OrtWebModule from 'onnxruntime-web';
+import { ElemType, OnnxGraphBuilder } from '../graph/onnx-builder.ts';
 import { memorySessionOptions } from './session-memory.ts';
 import type { Backend, ExternalDataEntry, InferenceSession, OrtRuntime, SessionConfig, Tensor } from './types.ts';
 
@@ -44,6 +45,13 @@ function sessionOptions(
   return opts;
 }
 
+/** A one-node graph: creating its session starts ORT (WASM download, compile, thread pool). */
+function identityGraph(): Uint8Array {
+  const g = new OnnxGraphBuilder('warm-up');
+  g.output(g.input('x', ElemType.FLOAT, [1]), 'y', ElemType.FLOAT, [1]);
+  return g.toModelBytes();
+}
+
 export interface OrtWebBuild {
   create(options?: OrtWebOptions): OrtRuntime;
   /**
@@ -68,10 +76,34 @@ export function ortWebBuild(ort: OrtWeb, backends: readonly Backend[]): OrtWebBu
         ort.env.wasm.numThreads = options.numThreads;
       }
       if (options.logLevel) ort.env.logLevel = options.logLevel;
+      // Sessions are created one at a time: ORT unmounts all external data when any creation ends.
+      let queue: Promise<unknown> = Promise.resolve();
+      const serial = <T>(job: () => Promise<T>): Promise<T> => {
+        const next = queue.then(job);
+        queue = next.catch(() => undefined);
+        return next;
+      };
+      const create = async (
+        model: Uint8Array,
+        externalData: readonly ExternalDataEntry[],
+        config: SessionConfig,
+      ): Promise<InferenceSession> => {
+        const session = await ort.InferenceSession.create(
+          model,
+          sessionOptions(externalData, config, options.logLevel),
+        );
+        threadsFixed ??= ort.env.wasm.numThreads ?? 0;
+        return session;
+      };
       return {
         name: 'onnxruntime-web',
         backends,
         acceptsUrlData: true,
+        prepare(backend: Backend) {
+          if (threadsFixed !== undefined || !backends.includes(backend)) return;
+          // A failure here shows again, with its message, on the first real session.
+          void serial(() => create(identityGraph(), [], { backend }).then((s) => s.release())).catch(() => undefined);
+        },
         async createSession(model, externalData, config) {
           if (!backends.includes(config.backend))
             throw new Error(
@@ -79,12 +111,7 @@ export function ortWebBuild(ort: OrtWeb, backends: readonly Backend[]): OrtWebBu
                 ? "onnxruntime-web has no 'cpu' backend (use 'wasm')"
                 : `this onnxruntime-web build has no '${config.backend}' backend (${backends.join(', ')})`,
             );
-          const session = await ort.InferenceSession.create(
-            model,
-            sessionOptions(externalData, config, options.logLevel),
-          );
-          threadsFixed ??= ort.env.wasm.numThreads ?? 0;
-          return session;
+          return serial(() => create(model, externalData, config));
         },
         float32(data: Float32Array, dims: readonly number[]): Tensor {
           return new ort.Tensor('float32', data, dims);

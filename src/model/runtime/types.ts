@@ -49,6 +49,11 @@ export interface OrtRuntime {
     externalData: readonly ExternalDataEntry[],
     config: SessionConfig,
   ): Promise<InferenceSession>;
+  /**
+   * Starts the runtime in the background (onnxruntime-web: its WASM and thread pool, otherwise done inside the
+   * first session's creation), so that it overlaps with building graphs and reading weights. Optional.
+   */
+  prepare?(backend: Backend): void;
   /** A float32 CPU tensor of this runtime (tensors of another ORT build are not accepted by run()). */
   float32(data: Float32Array, dims: readonly number[]): Tensor;
 }
