@@ -14,7 +14,7 @@ import type { BenchJob, BenchStartTrace, BenchWeights, BenchWorkerEvent, BenchWo
 import { SessionStartTrace } from '../../src/bench/session-start.ts';
 import type { OrtRuntime } from '../../src/model/runtime/types.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
-import { encoderPartsFor, weightsSource } from '../../src/worker/model-source.ts';
+import { encoderPartsFor, ortBuildFor, weightsSource } from '../../src/worker/model-source.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (e: BenchWorkerEvent): void => scope.postMessage(e);
@@ -84,7 +84,7 @@ async function runJob(job: BenchJob): Promise<void> {
         : sourceOf(m.weights, m.weightsBytes);
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
-    const ortBuild = config.ortBuild ?? 'default';
+    const ortBuild = config.ortBuild ?? ortBuildFor(config.backend);
     const ortLog = config.trace === 'ort-log' ? captureConsole() : null;
     const runtime = await ortRuntime(ortBuild, config.threads, ortLog !== null);
     post({ type: 'status', message: `${config.label}: creating the sessions` });
