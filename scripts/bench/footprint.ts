@@ -5,7 +5,7 @@
  * ratio to onnxruntime-node comes from two runs side by side in one invocation. Reports session creation, the
  * pair, Chromium's process-tree peak PSS and Node's peak RSS. One process at a time (Chromium up to ~5 GB).
  */
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -288,6 +288,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
   const paths = new Map<string, string>();
   for (const w of new Set(wanted.map((v) => v.weights))) paths.set(`${w}.safetensors`, await files[w]());
   const host = await startChromiumHost(repoRoot, paths, log);
+  const profileDir = join(dir, 'chromium-profile');
   const images = IMAGES.map((f) => join(repoRoot, 'public/examples', f));
   const rows: Row[] = [];
   try {
@@ -342,7 +343,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
           config,
           weights: file,
           modelLabel: `random full-size ${v.weights}`,
-          ...(spec.opfs ? { weightsFrom: 'opfs' as const, profileDir: join(dir, 'chromium-profile') } : {}),
+          ...(spec.opfs ? { weightsFrom: 'opfs' as const, profileDir } : {}),
         }),
       );
       const logDir = values['ort-log'];
@@ -366,6 +367,8 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
     }
   } finally {
     await host.close();
+    // The server's port, hence the origin and its OPFS copy, is new each run: keep no 1.7 GB copies behind.
+    rmSync(profileDir, { recursive: true, force: true });
   }
   const header =
     `Machine: ${machineLine(machine)}; load average at start ${machine.loadAverage}. ` +

@@ -164,8 +164,8 @@ Its random checkpoints (fp32, fp16, q8) go into --dir.
                     build, graph optimisation 'basic' / disabled), opfs-split2-cpu-noprepare (ORT not
                     started ahead of the first session), opfs-split2-cpu-reads1 / -reads4 (1 or 4
                     Blob pieces in flight), opfs-split2-jsep / opfs-split2-cpu
-                    (Chromium reads the file from OPFS, as the app its cache: copied once into a profile
-                    kept in --dir/chromium-profile)
+                    (Chromium reads the file from OPFS, as the app its cache: copied once per run into
+                    a profile in --dir/chromium-profile, removed at the end)
                                                             default url-whole-file,ranges,ranges@q8
   --node-web        also onnxruntime-web WASM in Node per variant (its own process)
   --ort-log DIR     keep ORT's verbose log of each Chromium session creation there, one file per variant
