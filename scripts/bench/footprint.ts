@@ -33,7 +33,6 @@ interface Variant {
   memory?: SessionMemoryOptions;
   encoderParts?: number;
   ortBuild?: BenchConfig['ortBuild'];
-  concurrentReads?: number;
   /** false: no OrtRuntime.prepare (ORT starts inside the first session's creation). */
   prepare?: boolean;
   /** Chromium reads the file from OPFS (copied there once, a persistent profile), as the app its cached file. */
@@ -90,22 +89,6 @@ const VARIANTS: Record<string, Variant> = {
     ortBuild: 'cpu',
     opfs: true,
     prepare: false,
-  },
-  'opfs-split2-cpu-reads1': {
-    what: 'OPFS file, encoder as 2 sessions, CPU-only build, one 64 MiB Blob piece read at a time',
-    loading: 'app',
-    encoderParts: 2,
-    ortBuild: 'cpu',
-    opfs: true,
-    concurrentReads: 1,
-  },
-  'opfs-split2-cpu-reads4': {
-    what: 'OPFS file, encoder as 2 sessions, CPU-only build, four 64 MiB Blob pieces in flight',
-    loading: 'app',
-    encoderParts: 2,
-    ortBuild: 'cpu',
-    opfs: true,
-    concurrentReads: 4,
   },
   'opfs-split2-cpu-basic': {
     what: "OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
@@ -335,7 +318,6 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         ...(spec.encoderParts ? { encoderParts: spec.encoderParts } : {}),
         ...(spec.ortBuild ? { ortBuild: spec.ortBuild } : {}),
         ...(spec.prepare === false ? { prepare: false } : {}),
-        ...(spec.concurrentReads ? { concurrentReads: spec.concurrentReads } : {}),
         trace: values['ort-log'] ? 'ort-log' : 'steps',
       };
       const chromium = await measure(() =>

@@ -162,8 +162,7 @@ Its random checkpoints (fp32, fp16, q8) go into --dir.
                     sessions), ranges-split2-jsep / ranges-split2-cpu (on onnxruntime-web's default JSEP
                     build / its CPU-only build), opfs-split2-cpu-basic / -noopt (OPFS, CPU-only
                     build, graph optimisation 'basic' / disabled), opfs-split2-cpu-noprepare (ORT not
-                    started ahead of the first session), opfs-split2-cpu-reads1 / -reads4 (1 or 4
-                    Blob pieces in flight), opfs-split2-jsep / opfs-split2-cpu
+                    started ahead of the first session), opfs-split2-jsep / opfs-split2-cpu
                     (Chromium reads the file from OPFS, as the app its cache: copied once per run into
                     a profile in --dir/chromium-profile, removed at the end)
                                                             default url-whole-file,ranges,ranges@q8

@@ -9,8 +9,6 @@ export interface ByteSource {
   readonly size: number;
   /** `length` bytes from `offset`; fewer only at the end of the file. */
   read(offset: number, length: number): Promise<Uint8Array>;
-  /** How many pieces readOwned keeps in flight at once (default 1). */
-  readonly concurrentReads?: number;
 }
 
 /** A source holding an open resource (a file handle). */
@@ -23,10 +21,9 @@ export function bytesSource(bytes: Uint8Array): ByteSource {
 }
 
 /** A Blob or File (disk-backed in browsers: only the requested slice is read). */
-export function blobSource(blob: Blob, options: { concurrentReads?: number } = {}): ByteSource {
+export function blobSource(blob: Blob): ByteSource {
   return {
     size: blob.size,
-    ...(options.concurrentReads ? { concurrentReads: options.concurrentReads } : {}),
     read: async (offset, length) => new Uint8Array(await blob.slice(offset, offset + length).arrayBuffer()),
   };
 }
@@ -48,7 +45,7 @@ export async function readExactly(
 /**
  * `length` bytes from `offset` in a new buffer that only the caller holds (freeOwned may free it at once), read
  * in pieces of at most `pieceBytes` (64 MiB) written straight into it, so a big range is never held twice while
- * it is read (`source.concurrentReads` pieces in flight at once); throws if the source has fewer bytes.
+ * it is read; throws if the source has fewer bytes.
  */
 export async function readOwned(
   source: ByteSource,
@@ -58,16 +55,11 @@ export async function readOwned(
   pieceBytes = 64 << 20,
 ): Promise<Uint8Array> {
   const out = new Uint8Array(length);
-  let next = 0;
-  const worker = async (): Promise<void> => {
-    while (next < length) {
-      const at = next;
-      next += Math.min(pieceBytes, length - at);
-      out.set(await readExactly(source, offset + at, next - at, what), at);
-    }
-  };
-  const lanes = Math.max(1, Math.min(source.concurrentReads ?? 1, Math.ceil(length / pieceBytes)));
-  await Promise.all(Array.from({ length: lanes }, worker));
+  for (let done = 0; done < length;) {
+    const piece = await readExactly(source, offset + done, Math.min(pieceBytes, length - done), what);
+    out.set(piece, done);
+    done += piece.byteLength;
+  }
   return out;
 }
 

@@ -26,25 +26,6 @@ describe('readOwned', () => {
     ]);
   });
 
-  it('keeps concurrentReads pieces in flight, each landing at its own place, whatever order they finish in', async () => {
-    let inFlight = 0;
-    let most = 0;
-    const source: ByteSource = {
-      size: file.byteLength,
-      concurrentReads: 3,
-      read: async (offset, length) => {
-        most = Math.max(most, ++inFlight);
-        // Later pieces finish first.
-        await new Promise((r) => setTimeout(r, 30 - offset));
-        inFlight--;
-        return file.subarray(offset, offset + length);
-      },
-    };
-    const got = await readOwned(source, 1, 22, 'weights', 4);
-    expect([...got]).toEqual([...file.subarray(1, 23)]);
-    expect(most).toBe(3);
-  });
-
   it('names what was read when the source ends early', async () => {
     await expect(readOwned(bytesSource(file), 20, 8, 'weights', 4)).rejects.toThrow(
       /weights: read 3 of 4 bytes at offset 20/,

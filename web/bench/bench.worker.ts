@@ -78,9 +78,7 @@ async function runJob(job: BenchJob): Promise<void> {
     const ranges = wholeFile
       ? null
       : m.weights.kind === 'blob'
-        ? config.concurrentReads
-          ? blobSource(m.weights.blob, { concurrentReads: config.concurrentReads })
-          : weightsSource(m.weights.blob)
+        ? weightsSource(m.weights.blob)
         : sourceOf(m.weights, m.weightsBytes);
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);

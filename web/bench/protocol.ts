@@ -41,8 +41,6 @@ export interface BenchConfig {
   encoderParts?: number;
   /** onnxruntime-web build of WASM sessions: 'cpu' (onnxruntime-web/wasm) or 'default' (JSEP); unset: the app's. */
   ortBuild?: 'cpu' | 'default';
-  /** Blob pieces read at once per session's ranges (ByteSource.concurrentReads); unset: the app's (weightsSource). */
-  concurrentReads?: number;
   /** Start ORT in the background as the app's worker does (OrtRuntime.prepare); default true. */
   prepare?: boolean;
   /** Time each weights read and ORT session creation ('steps'), and also keep ORT's verbose log ('ort-log'). */
