@@ -11,6 +11,16 @@ export interface ByteSource {
   read(offset: number, length: number): Promise<Uint8Array>;
 }
 
+/** A source that can also read synchronously (a Blob in a Web Worker, through FileReaderSync). */
+export interface SyncByteSource extends ByteSource {
+  /** `length` bytes from `offset` in a new buffer that only the caller holds (freeOwned may free it at once). */
+  readSync(offset: number, length: number): Uint8Array;
+}
+
+export function canReadSync(source: ByteSource): source is SyncByteSource {
+  return typeof (source as Partial<SyncByteSource>).readSync === 'function';
+}
+
 /** A source holding an open resource (a file handle). */
 export interface ClosableByteSource extends ByteSource {
   close(): Promise<void>;
@@ -20,11 +30,24 @@ export function bytesSource(bytes: Uint8Array): ByteSource {
   return { size: bytes.byteLength, read: async (offset, length) => bytes.subarray(offset, offset + length) };
 }
 
-/** A Blob or File (disk-backed in browsers: only the requested slice is read). */
-export function blobSource(blob: Blob): ByteSource {
+interface FileReaderSyncLike {
+  readAsArrayBuffer(blob: Blob): ArrayBuffer;
+}
+
+/**
+ * A Blob or File (disk-backed in browsers: only the requested slice is read); in a Web Worker it also reads
+ * synchronously (FileReaderSync, which only workers have).
+ */
+export function blobSource(blob: Blob): ByteSource | SyncByteSource {
+  const read = async (offset: number, length: number): Promise<Uint8Array> =>
+    new Uint8Array(await blob.slice(offset, offset + length).arrayBuffer());
+  const Reader = (globalThis as { FileReaderSync?: new () => FileReaderSyncLike }).FileReaderSync;
+  if (!Reader) return { size: blob.size, read };
+  const reader = new Reader();
   return {
     size: blob.size,
-    read: async (offset, length) => new Uint8Array(await blob.slice(offset, offset + length).arrayBuffer()),
+    read,
+    readSync: (offset, length) => new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length))),
   };
 }
 

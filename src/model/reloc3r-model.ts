@@ -15,7 +15,9 @@ import { ENCODER_IO, type BuiltGraph, buildEncoderGraph, encoderBlockRanges } fr
 import type { AttentionKind, ComputeType } from './graph/layers.ts';
 import { type WeightLayoutKind, planWeightLayout } from './graph/initializers.ts';
 import { type RopeTables, ropeTables } from './rope.ts';
-import { type ByteSource, freeOwned, readOwned } from '../checkpoint/byte-source.ts';
+import { type ByteSource, canReadSync, freeOwned, readOwned } from '../checkpoint/byte-source.ts';
+import { OnDemandBytes } from './runtime/external-data-on-demand.ts';
+import { errorMessage } from '../common/error-message.ts';
 import type { WeightDtype } from '../checkpoint/dtypes.ts';
 import type { WeightIndex } from '../checkpoint/weight-index.ts';
 import type {
@@ -31,8 +33,9 @@ import type {
 /**
  * The checkpoint bytes: the whole file in memory, a URL (onnxruntime-web fetches it), or a byte source. From a
  * byte source (the browser's Blob/File, a Node file handle), each session's ranges are read just before that
- * session is created and freed as soon as it exists, so the whole file is never in memory at once: the
- * smallest footprint (results/footprint-2026-12-16.md).
+ * session is created and freed as soon as it exists, so the whole file is never in memory at once; from a source
+ * that reads synchronously (a Blob in a worker), onnxruntime-web reads one tensor at a time while it creates the
+ * session: the smallest footprint (results/footprint-2026-12-16.md).
  */
 export type WeightsSource = Uint8Array | string | ByteSource;
 
@@ -136,31 +139,43 @@ export interface Reloc3rModelInfo {
 interface SessionData {
   entries: ExternalDataEntry[];
   owned: Uint8Array[];
+  onDemand: OnDemandBytes[];
 }
 
-async function externalData(graph: BuiltGraph, weights: WeightsSource, kind: WeightLayoutKind): Promise<SessionData> {
-  const entries: ExternalDataEntry[] = [];
-  const owned: Uint8Array[] = [];
+async function externalData(
+  graph: BuiltGraph,
+  weights: WeightsSource,
+  kind: WeightLayoutKind,
+  runtime: OrtRuntime,
+): Promise<SessionData> {
+  const data: SessionData = { entries: [], owned: [], onDemand: [] };
   for (const part of graph.layout.parts) {
     const [s, e] = part.fileRange;
     if (typeof weights === 'string') {
       if (kind !== 'whole-file') throw new Error("weights given as a URL need layout 'whole-file'");
-      entries.push({ path: part.path, data: weights });
+      data.entries.push({ path: part.path, data: weights });
     } else if (weights instanceof Uint8Array) {
-      entries.push({ path: part.path, data: kind === 'whole-file' ? weights : weights.subarray(s, e) });
+      data.entries.push({ path: part.path, data: kind === 'whole-file' ? weights : weights.subarray(s, e) });
     } else {
       if (kind !== 'ranges') throw new Error("weights given as a byte source need layout 'ranges'");
+      if (runtime.readsExternalDataOnDemand && canReadSync(weights)) {
+        const bytes = new OnDemandBytes(e - s, (offset, length) => weights.readSync(s + offset, length));
+        data.onDemand.push(bytes);
+        data.entries.push({ path: part.path, data: bytes });
+        continue;
+      }
       const bytes = await readOwned(weights, s, e - s, 'weights');
-      owned.push(bytes);
-      entries.push({ path: part.path, data: bytes });
+      data.owned.push(bytes);
+      data.entries.push({ path: part.path, data: bytes });
     }
   }
-  return { entries, owned };
+  return data;
 }
 
 /**
  * Creates one session from its graph and weights; the bytes read for it are freed right after (ORT has copied
- * them into its heap), not left to a later garbage collection while the next session reads its own.
+ * them into its heap), not left to a later garbage collection while the next session reads its own. A source
+ * that reads synchronously is read by ORT itself, one tensor at a time (OnDemandBytes), on a runtime that can.
  */
 async function createSessionFrom(
   runtime: OrtRuntime,
@@ -170,11 +185,16 @@ async function createSessionFrom(
   kind: WeightLayoutKind,
   config: SessionConfig,
 ): Promise<InferenceSession> {
-  const data = await externalData(graph, weights, kind);
+  const data = await externalData(graph, weights, kind, runtime);
   try {
     return await runtime.createSession(model, data.entries, config);
+  } catch (e) {
+    const readError = data.onDemand.find((d) => d.readError !== null)?.readError;
+    if (readError === undefined) throw e;
+    throw new Error(`reading the weights failed: ${errorMessage(readError)}`, { cause: e });
   } finally {
     data.owned.forEach(freeOwned);
+    data.onDemand.forEach((d) => d.release());
   }
 }
 

@@ -90,19 +90,20 @@ export interface CatalogCache extends WeightsCache {
 }
 
 /**
- * What the app's worker and the bench page give Reloc3rModel.create as `weights`: the file read by byte ranges,
- * one session's tensors at a time, each buffer freed as soon as its session exists.
+ * What the app's worker and the bench page give Reloc3rModel.create as `weights`: the file read by byte ranges.
+ * In the worker it also reads synchronously (FileReaderSync), so onnxruntime-web reads each tensor itself as it
+ * creates a session (OnDemandBytes) and no session's weights are ever staged whole in JS memory.
  */
 export function weightsSource(weights: Blob): ByteSource {
   return blobSource(weights);
 }
 
 /**
- * Sessions the encoder is split into. WASM with float weights: 2, because onnxruntime-web stages all of a session's
- * weights as JS buffers while copying them into its heap, so one fp32 encoder session held its 1.2 GB twice; split,
- * the tab tree's peak dropped by 0.4 GB with no slower pair (results/footprint-2026-12-16.md, run 5). int8 (q8)
- * weights: one session (split, the peak did not drop). WebGPU: not measured, one session. Never more parts than
- * the encoder has blocks.
+ * Sessions the encoder is split into. WASM with float weights: 2. With each session's weights staged in JS, one
+ * fp32 encoder session held its 1.2 GB twice (split: 0.4 GB less, run 5); read on demand, one session still
+ * peaked 0.6 GB higher than two (3104 vs 2497 MiB, results/footprint-2026-12-16.md run 6), with no slower pair.
+ * int8 (q8) weights: one session (split, the peak did not drop). WebGPU: not measured, one session. Never more
+ * parts than the encoder has blocks.
  */
 export function encoderPartsFor(backend: 'wasm' | 'webgpu', index: WeightIndex, encDepth: number): number {
   const int8 = [...index.tensors.values()].some((t) => t.dtype === 'I8');

@@ -53,6 +53,7 @@ export function createOrtWebRuntime(options: OrtWebOptions = {}): OrtRuntime {
     name: 'onnxruntime-web',
     backends: ['wasm', 'webgpu'] satisfies Backend[],
     acceptsUrlData: true,
+    readsExternalDataOnDemand: true,
     async createSession(model, externalData, config) {
       if (config.backend === 'cpu') throw new Error("onnxruntime-web has no 'cpu' backend (use 'wasm')");
       const session = await ort.InferenceSession.create(model, sessionOptions(externalData, config));

@@ -44,6 +44,11 @@ export interface OrtRuntime {
   readonly backends: readonly Backend[];
   /** Whether externalData may be given as a URL string. */
   readonly acceptsUrlData: boolean;
+  /**
+   * Whether it reads Uint8Array external data through `subarray`, one initializer at a time, while creating the
+   * session (onnxruntime-web), so an OnDemandBytes (external-data-on-demand.ts) can stand for the bytes.
+   */
+  readonly readsExternalDataOnDemand?: boolean;
   createSession(
     model: Uint8Array,
     externalData: readonly ExternalDataEntry[],
