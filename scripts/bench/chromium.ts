@@ -10,7 +10,7 @@ import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import type { IncomingMessage, ServerResponse } from 'node:http';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium, type Browser, type Page } from 'playwright-core';
+import { chromium, type BrowserContext, type Page } from 'playwright-core';
 import { build, preview, type Plugin } from 'vite';
 import type { BenchConfig } from '../../web/bench/protocol.ts';
 import type { BenchEnvironment } from '../../web/bench/runner.ts';
@@ -57,6 +57,13 @@ export interface ChromiumBackendOptions {
   /** Name of a file given to startChromiumHost. */
   weights: string;
   modelLabel: string;
+  /** Called with the browser's process id just before the sessions are created (e.g. to start a memory probe). */
+  onBrowser?: (rootPid: number) => void;
+  /**
+   * Read the weights as the app does, from an OPFS File: the page copies the URL into OPFS once (a persistent
+   * profile in this folder, so the quota allows it and later launches find the copy). Default: Range requests.
+   */
+  opfsProfile?: string;
 }
 
 export interface ChromiumHost {
@@ -81,21 +88,26 @@ export async function startChromiumHost(
   });
   const base = server.resolvedUrls?.local[0];
   if (!base) throw new Error('vite preview gave no URL');
-  const browsers = new Set<Browser>();
+  const browsers = new Set<BrowserContext>();
 
   async function open(
     o: ChromiumBackendOptions,
   ): Promise<SteppedBackend & { environment: BenchEnvironment; browserVersion: string }> {
     const before = chromiumChildren();
-    const browser = await chromium.launch({ executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS });
+    const launchOptions = { executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS };
+    const browser = o.opfsProfile
+      ? await chromium.launchPersistentContext(o.opfsProfile, launchOptions)
+      : await (await chromium.launch(launchOptions)).newContext();
     browsers.add(browser);
     const root = [...chromiumChildren()].find((pid) => !before.has(pid));
     const closeBrowser = async (): Promise<void> => {
       browsers.delete(browser);
+      const launched = browser.browser();
       await browser.close();
+      await launched?.close();
     };
     try {
-      const page: Page = await browser.newPage();
+      const page: Page = browser.pages()[0] ?? (await browser.newPage());
       page.on('console', (m) => {
         const text = m.text();
         if (text.startsWith('[bench]')) log(`  chromium: ${text.slice(8)}`);
@@ -110,9 +122,14 @@ export async function startChromiumHost(
       const idle = root ? sampleTreeMemory(root).stop() : null;
       const sampler = root ? sampleTreeMemory(root) : null;
       const url = `${WEIGHTS_PREFIX}${o.weights}`;
+      if (root) o.onBrowser?.(root);
       const opened = await page.evaluate(
-        ([config, url, label]) => window.reloc3rBench!.open({ kind: 'url', url, configUrl: null, label }, config),
-        [o.config, url, o.modelLabel] as const,
+        ([config, url, label, opfs]) =>
+          window.reloc3rBench!.open(
+            opfs ? { kind: 'opfs-copy', url, label } : { kind: 'url', url, configUrl: null, label },
+            config,
+          ),
+        [o.config, url, o.modelLabel, Boolean(o.opfsProfile)] as const,
       );
       return {
         id: o.config.id,
@@ -123,7 +140,7 @@ export async function startChromiumHost(
         sessionCreateMs: opened.sessionCreateMs,
         weightDtypes: [],
         environment,
-        browserVersion: browser.version(),
+        browserVersion: browser.browser()?.version() ?? 'unknown',
         pair: (mode) => page.evaluate(([h, m]) => window.reloc3rBench!.pair(h, m), [opened.handle, mode] as const),
         async finish() {
           const run = await page.evaluate((h) => window.reloc3rBench!.finish(h), opened.handle);

@@ -5,7 +5,7 @@
  * ratio to onnxruntime-node comes from two runs side by side in one invocation. Reports session creation, the
  * pair, Chromium's process-tree peak PSS and Node's peak RSS. One process at a time (Chromium up to ~5 GB).
  */
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -21,6 +21,7 @@ import { startChromiumHost } from './chromium.ts';
 import { machineInfo } from './machine.ts';
 import { machineLine } from './report.ts';
 import { startNodeBackend, type SteppedBackend } from './stepped.ts';
+import { probeTree, type ProbeSnapshot, type TreeProbe } from './footprint-probe.ts';
 
 const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
@@ -31,43 +32,74 @@ interface Variant {
   loading: BenchConfig['loading'];
   memory?: SessionMemoryOptions;
   encoderParts?: number;
+  weightsReading?: BenchConfig['weightsReading'];
 }
 
 const VARIANTS: Record<string, Variant> = {
   'url-whole-file': {
-    what: 'whole file by URL to both sessions (the earlier app path)',
+    what: 'whole file by URL to both sessions (the earliest app path)',
     loading: 'url-whole-file',
   },
   ranges: {
-    what: "each session's byte ranges, freed once it exists, encoder in one session (the app before the split)",
+    what: "each session's byte ranges staged in JS buffers, freed once it exists, encoder in one session",
     loading: 'app',
     encoderParts: 1,
+    weightsReading: 'staged',
   },
   'ranges-prepack': {
     what: 'ranges, MLAS prepacking on',
     loading: 'app',
     memory: { prepacking: true },
+    weightsReading: 'staged',
   },
   'ranges-no-prepack': {
     what: 'ranges, MLAS prepacking off (session.disable_prepacking)',
     loading: 'app',
     memory: { prepacking: false },
+    weightsReading: 'staged',
   },
   'ranges-arena': {
     what: 'ranges, CPU arena + memory pattern on',
     loading: 'app',
     memory: { cpuArena: true, memPattern: true },
+    weightsReading: 'staged',
   },
-  'ranges-basic-opt': { what: "ranges, graph optimisation 'basic'", loading: 'app', memory: { optimization: 'basic' } },
+  'ranges-basic-opt': {
+    what: "ranges, graph optimisation 'basic'",
+    loading: 'app',
+    memory: { optimization: 'basic' },
+    weightsReading: 'staged',
+  },
   'ranges-split2': {
-    what: 'ranges, encoder as 2 sessions (blocks 0-11, 12-23) created one after the other (the app now on WASM)',
+    what: 'ranges staged, encoder as 2 sessions (blocks 0-11, 12-23) created one after the other (the app before run 6)',
     loading: 'app',
     encoderParts: 2,
+    weightsReading: 'staged',
   },
   'ranges-split3': {
-    what: 'ranges, encoder as 3 sessions (8 blocks each) created one after the other',
+    what: 'ranges staged, encoder as 3 sessions (8 blocks each) created one after the other',
     loading: 'app',
     encoderParts: 3,
+    weightsReading: 'staged',
+  },
+  'on-demand': {
+    what: 'ORT reads each tensor as it creates the session (OnDemandBytes), encoder in one session',
+    loading: 'app',
+    encoderParts: 1,
+    weightsReading: 'on-demand',
+  },
+  'on-demand-split2': {
+    what: 'on-demand, encoder as 2 sessions',
+    loading: 'app',
+    encoderParts: 2,
+    weightsReading: 'on-demand',
+  },
+  'on-demand-arena': {
+    what: 'on-demand, encoder in one session, CPU arena + memory pattern on',
+    loading: 'app',
+    encoderParts: 1,
+    memory: { cpuArena: true, memPattern: true },
+    weightsReading: 'on-demand',
   },
 };
 
@@ -77,25 +109,31 @@ interface Row {
   what: string;
   node: Measured | { error: string };
   chromium: Measured | { error: string };
+  /** --probe: Chromium's memory per process type at its peak and after each session and pair. */
+  probe?: { peak: ProbeSnapshot; marks: ProbeSnapshot[] };
 }
 
 interface Measured {
   sessionCreateMs: number;
   pairMs: number;
+  /** --pair512: one 512x384 pair after the 224 one (as `npm run bench` runs both). */
+  pair512Ms?: number;
   finite: boolean;
   peakMemoryMb: number | null;
   memoryNote: string;
 }
 
-async function measure(start: () => Promise<SteppedBackend>): Promise<Measured | { error: string }> {
+async function measure(start: () => Promise<SteppedBackend>, pair512: boolean): Promise<Measured | { error: string }> {
   let b: SteppedBackend | null = null;
   try {
     b = await start();
     const pair = await b.pair(224);
+    const big = pair512 ? await b.pair(512) : null;
     const end = await b.finish();
     return {
       sessionCreateMs: b.sessionCreateMs,
       pairMs: pair.timings.pairMs,
+      ...(big ? { pair512Ms: big.timings.pairMs } : {}),
       finite: pair.finite,
       peakMemoryMb: end.peakMemoryMb,
       memoryNote: end.memoryNote,
@@ -120,6 +158,22 @@ async function q8File(fp32: string, dir: string): Promise<string> {
   const { rename } = await import('node:fs/promises');
   await rename(`${out}.partial`, out);
   return out;
+}
+
+function probeTable(r: Row): string[] {
+  const { peak, marks } = r.probe!;
+  const all = [...marks, peak];
+  const types = [...new Set(all.flatMap((m) => Object.keys(m.byType)))].sort();
+  return [
+    `${r.variant}@${r.weights}, Chromium PSS per process type (MiB) and the renderer's wasm heap resident (MiB):`,
+    '',
+    `| moment | ${types.join(' | ')} | tree | wasm heap resident |`,
+    `|---|${types.map(() => '---|').join('')}---|---|`,
+    ...all.map(
+      (m) =>
+        `| ${m.what} | ${types.map((t) => m.byType[t] ?? 0).join(' | ')} | ${m.totalMb} | ${m.wasmHeapRssMb ?? ''} |`,
+    ),
+  ];
 }
 
 const s = (ms: number): string => `${(ms / 1000).toFixed(1)} s`;
@@ -151,8 +205,13 @@ function markdown(rows: Row[], header: string): string {
     '',
     ...rows
       .filter((r) => ok(r.chromium))
-      .map((r) => `- ${r.variant}@${r.weights}: ${(r.chromium as Measured).memoryNote}`),
+      .map((r) => {
+        const c = r.chromium as Measured;
+        const big = c.pair512Ms !== undefined ? `; 512x384 pair ${s(c.pair512Ms)}` : '';
+        return `- ${r.variant}@${r.weights}: ${c.memoryNote}${big}`;
+      }),
   );
+  for (const r of rows.filter((r) => r.probe)) lines.push('', ...probeTable(r));
   return lines.join('\n');
 }
 
@@ -163,8 +222,13 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
       threads: { type: 'string', default: '2' },
       dir: { type: 'string' },
       out: { type: 'string' },
+      probe: { type: 'boolean', default: false },
+      source: { type: 'string', default: 'opfs' },
+      pair512: { type: 'boolean', default: false },
     },
   });
+  if (values.source !== 'opfs' && values.source !== 'url')
+    throw new CliError(`--source is opfs (the app's OPFS File) or url (Range requests), got '${values.source}'`, 2);
   const threads = Number(values.threads);
   if (!Number.isInteger(threads) || threads < 1) throw new CliError(`--threads must be >= 1, got ${values.threads}`, 2);
   const wanted = values.variants.split(',').map((v) => {
@@ -184,7 +248,13 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
   };
   const paths = new Map<string, string>();
   for (const w of new Set(wanted.map((v) => v.weights))) paths.set(`${w}.safetensors`, await files[w]());
-  const host = await startChromiumHost(repoRoot, paths, log);
+  const opfsProfile = values.source === 'opfs' ? mkdtempSync(join(tmpdir(), 'reloc3r-footprint-profile-')) : undefined;
+  let probe: TreeProbe | null = null;
+  const host = await startChromiumHost(repoRoot, paths, (line) => {
+    const mark = /probe: (.*)$/.exec(line);
+    if (mark && probe) probe.mark(mark[1]);
+    log(line);
+  });
   const images = IMAGES.map((f) => join(repoRoot, 'public/examples', f));
   const rows: Row[] = [];
   try {
@@ -192,17 +262,19 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
       const spec = VARIANTS[v.name];
       const file = `${v.weights}.safetensors`;
       log(`== ${v.name}@${v.weights}: onnxruntime-node, then Chromium`);
-      const node = await measure(() =>
-        startNodeBackend({
-          repoRoot,
-          which: 'node',
-          checkpoint: paths.get(file)!,
-          images,
-          threads,
-          id: 'node-cpu',
-          label: 'onnxruntime-node CPU',
-          log,
-        }),
+      const node = await measure(
+        () =>
+          startNodeBackend({
+            repoRoot,
+            which: 'node',
+            checkpoint: paths.get(file)!,
+            images,
+            threads,
+            id: 'node-cpu',
+            label: 'onnxruntime-node CPU',
+            log,
+          }),
+        values.pair512,
       );
       const config: BenchConfig = {
         id: `chromium-${v.name}`,
@@ -213,21 +285,45 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         loading: spec.loading,
         ...(spec.memory ? { sessionMemory: spec.memory } : {}),
         ...(spec.encoderParts ? { encoderParts: spec.encoderParts } : {}),
+        ...(spec.weightsReading ? { weightsReading: spec.weightsReading } : {}),
+        ...(values.probe ? { memoryProbe: true } : {}),
       };
-      const chromium = await measure(() =>
-        host.open({ config, weights: file, modelLabel: `random full-size ${v.weights}` }),
+      probe = null;
+      const chromium = await measure(
+        () =>
+          host.open({
+            config,
+            weights: file,
+            modelLabel: `random full-size ${v.weights}`,
+            opfsProfile,
+            onBrowser: (pid) => {
+              if (values.probe) probe = probeTree(pid);
+            },
+          }),
+        values.pair512,
       );
-      const row = { variant: v.name, weights: v.weights, what: spec.what, node, chromium };
+      const probed = (probe as TreeProbe | null)?.stop();
+      probe = null;
+      const row: Row = {
+        variant: v.name,
+        weights: v.weights,
+        what: spec.what,
+        node,
+        chromium,
+        ...(probed ? { probe: probed } : {}),
+      };
       log(`  -> ${JSON.stringify(row)}`);
       rows.push(row);
     }
   } finally {
     await host.close();
+    if (opfsProfile) rmSync(opfsProfile, { recursive: true, force: true });
   }
   const header =
     `Machine: ${machineLine(machine)}; load average at start ${machine.loadAverage}. ` +
-    `Command: \`reloc3r bench footprint --variants ${values.variants} --threads ${threads}\`. ` +
-    `Chromium: WASM, ${threads} threads, cross-origin isolated, the app's bench page; node: onnxruntime-node CPU, ${threads} threads, byte ranges.`;
+    `Command: \`reloc3r bench footprint ${argv.join(' ')}\`. ` +
+    `Chromium: WASM, ${threads} threads, cross-origin isolated, the app's bench page, weights ${values.source === 'opfs' ? "read from an OPFS copy of the file (the app's path)" : 'read by Range requests'}; ` +
+    `node: onnxruntime-node CPU, ${threads} threads, graphs by path beside a hard link.`;
   const md = markdown(rows, header);
   if (values.out) {
     writeFileSync(resolve(values.out), `${md}\n\n\`\`\`json\n${JSON.stringify(rows, null, 1)}\n\`\`\`\n`);

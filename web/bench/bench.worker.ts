@@ -7,30 +7,47 @@
 import { benchPair, type BackendBenchRun, type PairBenchResult } from '../../src/bench/stages.ts';
 import { decodeImageBlob } from '../../src/image/decode-browser.ts';
 import { Reloc3rModel } from '../../src/model/reloc3r-model.ts';
-import { blobSource, type ByteSource } from '../../src/checkpoint/byte-source.ts';
+import { blobSource, type ByteSource, type SyncByteSource } from '../../src/checkpoint/byte-source.ts';
 import { readWeightIndex } from '../../src/checkpoint/read-weight-index.ts';
 import type { WeightIndex } from '../../src/checkpoint/weight-index.ts';
 import type { BenchJob, BenchWeights, BenchWorkerEvent, BenchWorkerRequest } from './protocol.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
 import { encoderPartsFor, weightsSource } from '../../src/worker/model-source.ts';
+import type { OrtRuntime } from '../../src/model/runtime/types.ts';
+import { probeWasmMemories, type WasmHeapProbe } from './memory-probe.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
 const post = (e: BenchWorkerEvent): void => scope.postMessage(e);
 
-function sourceOf(weights: BenchWeights, size: number): ByteSource {
+/** A URL read with Range requests; readSync (synchronous XHR, allowed in workers) lets ORT read it per tensor. */
+function sourceOf(weights: BenchWeights, size: number): ByteSource | SyncByteSource {
   if (weights.kind === 'blob') return blobSource(weights.blob);
   const { url } = weights;
+  const range = (offset: number, length: number) => `bytes=${offset}-${offset + length - 1}`;
+  // A server that ignores Range sends the whole file: take the slice.
+  const slice = (bytes: Uint8Array, status: number, offset: number, length: number) =>
+    status === 206 ? bytes : bytes.slice(offset, offset + length);
   return {
     size,
     read: async (offset, length) => {
-      const res = await fetch(url, { headers: { Range: `bytes=${offset}-${offset + length - 1}` } });
+      const res = await fetch(url, { headers: { Range: range(offset, length) } });
       if (!res.ok) throw new Error(`weights: HTTP ${res.status} for ${url}`);
-      const bytes = new Uint8Array(await res.arrayBuffer());
-      // A server that ignores Range sends the whole file: take the slice.
-      return res.status === 206 ? bytes : bytes.subarray(offset, offset + length);
+      return slice(new Uint8Array(await res.arrayBuffer()), res.status, offset, length);
+    },
+    readSync: (offset, length) => {
+      const xhr = new XMLHttpRequest();
+      xhr.open('GET', url, false);
+      xhr.setRequestHeader('Range', range(offset, length));
+      xhr.responseType = 'arraybuffer';
+      xhr.send();
+      if (xhr.status !== 200 && xhr.status !== 206) throw new Error(`weights: HTTP ${xhr.status} for ${url}`);
+      return slice(new Uint8Array(xhr.response as ArrayBuffer), xhr.status, offset, length);
     },
   };
 }
+
+/** The source without its synchronous read: each session's ranges are then staged in JS buffers first. */
+const staged = (source: ByteSource): ByteSource => ({ size: source.size, read: (o, l) => source.read(o, l) });
 
 async function indexOf(weights: BenchWeights, size: number): Promise<WeightIndex> {
   return readWeightIndex(sourceOf(weights, size));
@@ -57,16 +74,18 @@ async function runJob(job: BenchJob): Promise<void> {
   try {
     // The app's path: byte ranges of the file for each session (a Blob's slices, or Range requests for a URL:
     // headless contexts give OPFS too little quota to hold a copy of the file as the app's cache does).
-    const ranges = wholeFile
+    const appSource = wholeFile
       ? null
       : m.weights.kind === 'blob'
         ? weightsSource(m.weights.blob)
         : sourceOf(m.weights, m.weightsBytes);
+    const ranges = appSource && config.weightsReading === 'staged' ? staged(appSource) : appSource;
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
+    if (config.memoryProbe) probe = probeWasmMemories();
     // ORT is imported here, lazily, so its pthread workers never run this file's top level.
     const { createOrtWebRuntime } = await import('../../src/model/runtime/ort-web.ts');
-    const runtime = createOrtWebRuntime({ numThreads: config.threads });
+    const runtime = probed(createOrtWebRuntime({ numThreads: config.threads }));
     post({ type: 'status', message: `${config.label}: creating the sessions` });
     const t0 = performance.now();
     model = await Reloc3rModel.create({
@@ -110,6 +129,27 @@ async function runJob(job: BenchJob): Promise<void> {
   }
 }
 
+let probe: WasmHeapProbe | null = null;
+
+/** '[bench] probe: ...' status lines, which the footprint driver answers with a per-process memory snapshot. */
+function probeMark(what: string): void {
+  if (probe) post({ type: 'status', message: `probe: ${what}; wasm heap ${probe.heapMb()} MiB` });
+}
+
+/** The runtime, reporting the wasm heap after each session it creates (when probing). */
+function probed(runtime: OrtRuntime): OrtRuntime {
+  if (!probe) return runtime;
+  let sessions = 0;
+  return {
+    ...runtime,
+    async createSession(model, externalData, config) {
+      const session = await runtime.createSession(model, externalData, config);
+      probeMark(`session ${++sessions} created`);
+      return session;
+    },
+  };
+}
+
 /** Stepwise jobs keep their model here between 'pair' requests. */
 let stepModel: { model: Reloc3rModel; job: BenchJob; run: BackendBenchRun } | null = null;
 
@@ -118,6 +158,7 @@ async function stepPair(mode: 224 | 512): Promise<void> {
   const { model, job, run } = stepModel;
   try {
     const r = await benchPair({ model, mode, runs: 1, warmup: 0, decode: (i) => decodeImageBlob(job.images[i]) });
+    probeMark(`pair ${mode} done`);
     post({ type: 'pair-done', timings: r.runs[0], finite: r.finite });
   } catch (e) {
     post({ type: 'error', message: `${run.label}: ${errorMessage(e)}`, run });

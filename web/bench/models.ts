@@ -5,7 +5,9 @@
  * - random-full: random weights with the official architecture and key layout (1.7 GB fp32), generated in the
  *   page (a few seconds; the Blob is disk-backed in Chromium). Same operations, hence the same speed, as the real model;
  * - cached: a catalog model (Reloc3r-224 / Reloc3r-512) already in this app's weights cache (never downloaded here);
- * - url: a checkpoint URL given in the page address (`?weights=URL[&config=URL]`; what `npm run bench` uses).
+ * - url: a checkpoint URL given in the page address (`?weights=URL[&config=URL]`; what `npm run bench` uses);
+ * - opfs-copy: a checkpoint URL copied once into this origin's OPFS, then read as the OPFS File, as the app reads
+ *   its weights cache (`reloc3r bench footprint --source opfs`; needs a persistent profile for the quota).
  */
 import { DEFAULT_RELOC3R_CONFIG, parseReloc3rConfig, type Reloc3rConfig } from '../../src/model/config.ts';
 import { randomCheckpointChunks, randomCheckpointLayout } from '../../src/bench/random-checkpoint.ts';
@@ -29,7 +31,8 @@ export type BenchModelChoice =
   | { kind: 'random-small' }
   | { kind: 'random-full' }
   | { kind: 'cached'; model: ModelId }
-  | { kind: 'url'; url: string; configUrl: string | null; config?: Reloc3rConfig; label?: string };
+  | { kind: 'url'; url: string; configUrl: string | null; config?: Reloc3rConfig; label?: string }
+  | { kind: 'opfs-copy'; url: string; label?: string };
 
 export function randomModelBytes(kind: 'random-small' | 'random-full'): number {
   return randomCheckpointLayout(kind === 'random-small' ? SMALL_CONFIG : DEFAULT_RELOC3R_CONFIG).size;
@@ -83,6 +86,25 @@ async function sizeOfUrl(url: string): Promise<number> {
   return total;
 }
 
+/** The OPFS File holding `url`'s bytes, streamed there once (kept while its size matches the server's). */
+async function opfsCopy(url: string, onProgress?: (message: string) => void): Promise<File> {
+  const size = await sizeOfUrl(url);
+  const dir = await (
+    await navigator.storage.getDirectory()
+  ).getDirectoryHandle('reloc3r-bench-copies', { create: true });
+  const name = new URL(url, location.href).pathname.split('/').filter(Boolean).join('_');
+  const handle = await dir.getFileHandle(name, { create: true });
+  const existing = await handle.getFile();
+  if (existing.size === size) return existing;
+  onProgress?.(`Copying ${url} into OPFS (${(size / 1e6).toFixed(0)} MB, once)`);
+  const res = await fetch(url);
+  if (!res.ok || !res.body) throw new Error(`weights: HTTP ${res.status} for ${url}`);
+  await res.body.pipeTo(await handle.createWritable({ keepExistingData: false }));
+  const file = await handle.getFile();
+  if (file.size !== size) throw new Error(`the OPFS copy of ${url} has ${file.size} of ${size} bytes`);
+  return file;
+}
+
 /** Resolves a choice into what the worker needs. */
 export async function prepareModel(
   choice: BenchModelChoice,
@@ -126,6 +148,16 @@ export async function prepareModel(
         config,
         weights: { kind: 'blob', blob },
         weightsBytes: blob.size,
+      };
+    }
+    case 'opfs-copy': {
+      const file = await opfsCopy(choice.url, onProgress);
+      return {
+        label: choice.label ?? `checkpoint at ${choice.url}, read from its OPFS copy`,
+        source: 'opfs-copy',
+        config: { ...DEFAULT_RELOC3R_CONFIG },
+        weights: { kind: 'blob', blob: file },
+        weightsBytes: file.size,
       };
     }
     case 'url': {

@@ -38,6 +38,13 @@ export interface BenchConfig {
   sessionMemory?: SessionMemoryOptions;
   /** Sessions the encoder is split into (Reloc3rModelOptions.encoderParts); unset: the app's (encoderPartsFor). */
   encoderParts?: number;
+  /**
+   * 'on-demand' (the app's, unset): ORT reads each tensor from the source as it creates a session
+   * (OnDemandBytes); 'staged': each session's ranges are first read into JS buffers (the earlier path).
+   */
+  weightsReading?: 'on-demand' | 'staged';
+  /** Report the wasm heap after each session and pair ('probe: ...' status lines; footprint --probe). */
+  memoryProbe?: boolean;
 }
 
 export interface BenchJob {
