@@ -12,7 +12,7 @@ import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { chromium, type BrowserContext, type Page } from 'playwright-core';
 import { build, preview, type Plugin } from 'vite';
-import type { BenchConfig } from '../../web/bench/protocol.ts';
+import type { BenchConfig, BenchStartTrace } from '../../web/bench/protocol.ts';
 import type { BenchEnvironment } from '../../web/bench/runner.ts';
 import { CHROMIUM_ARGS, CHROMIUM_EXECUTABLE } from '../headless-chromium.ts';
 import { sampleTreeMemory } from './machine.ts';
@@ -64,10 +64,22 @@ export interface ChromiumBackendOptions {
    * profile in this folder, so the quota allows it and later launches find the copy). Default: Range requests.
    */
   opfsProfile?: string;
+  /**
+   * 'url' (default): the file `weights` read by Range requests; 'page-blob': random full-size fp32 weights made
+   * in the page as a Blob (not timed), read by Blob slices as the app's worker reads its cached file.
+   */
+  weightsFrom?: 'url' | 'page-blob';
 }
 
+export type ChromiumBackend = SteppedBackend & {
+  environment: BenchEnvironment;
+  browserVersion: string;
+  /** Where session creation's time went (configurations with `trace`). */
+  startTrace: BenchStartTrace | null;
+};
+
 export interface ChromiumHost {
-  open(o: ChromiumBackendOptions): Promise<SteppedBackend & { environment: BenchEnvironment; browserVersion: string }>;
+  open(o: ChromiumBackendOptions): Promise<ChromiumBackend>;
   close(): Promise<void>;
 }
 
@@ -90,9 +102,7 @@ export async function startChromiumHost(
   if (!base) throw new Error('vite preview gave no URL');
   const browsers = new Set<BrowserContext>();
 
-  async function open(
-    o: ChromiumBackendOptions,
-  ): Promise<SteppedBackend & { environment: BenchEnvironment; browserVersion: string }> {
+  async function open(o: ChromiumBackendOptions): Promise<ChromiumBackend> {
     const before = chromiumChildren();
     const launchOptions = { executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS };
     const browser = o.opfsProfile
@@ -124,12 +134,21 @@ export async function startChromiumHost(
       const url = `${WEIGHTS_PREFIX}${o.weights}`;
       if (root) o.onBrowser?.(root);
       const opened = await page.evaluate(
-        ([config, url, label, opfs]) =>
+        ([config, url, label, from]) =>
           window.reloc3rBench!.open(
-            opfs ? { kind: 'opfs-copy', url, label } : { kind: 'url', url, configUrl: null, label },
+            from === 'page-blob'
+              ? { kind: 'random-full' }
+              : from === 'opfs'
+                ? { kind: 'opfs-copy', url, label }
+                : { kind: 'url', url, configUrl: null, label },
             config,
           ),
-        [o.config, url, o.modelLabel, Boolean(o.opfsProfile)] as const,
+        [
+          o.config,
+          url,
+          o.modelLabel,
+          o.weightsFrom === 'page-blob' ? 'page-blob' : o.opfsProfile ? 'opfs' : 'url',
+        ] as const,
       );
       return {
         id: o.config.id,
@@ -138,6 +157,7 @@ export async function startChromiumHost(
         backend: o.config.backend,
         threads: o.config.threads,
         sessionCreateMs: opened.sessionCreateMs,
+        startTrace: opened.startTrace,
         weightDtypes: [],
         environment,
         browserVersion: browser.browser()?.version() ?? 'unknown',

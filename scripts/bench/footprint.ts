@@ -13,7 +13,8 @@ import { convertCheckpointToQ8 } from '../../src/checkpoint/convert-q8.ts';
 import { openFileSource } from '../../src/checkpoint/file-source-node.ts';
 import type { SessionMemoryOptions } from '../../src/model/runtime/types.ts';
 import { fileByteWriter } from '../../src/checkpoint/convert-fp16-node.ts';
-import type { BenchConfig } from '../../web/bench/protocol.ts';
+import type { BenchConfig, BenchStartTrace } from '../../web/bench/protocol.ts';
+import type { SessionStartSummary } from '../../src/bench/session-start.ts';
 import { CliError, log, parseCommandArgs } from '../cli-support.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
 import { ensureRandomCheckpoint } from './checkpoint.ts';
@@ -33,6 +34,9 @@ interface Variant {
   memory?: SessionMemoryOptions;
   encoderParts?: number;
   weightsReading?: BenchConfig['weightsReading'];
+  ortBuild?: BenchConfig['ortBuild'];
+  /** Chromium reads random weights made in the page as a Blob (fp32 only), as the app reads its cached file. */
+  pageBlob?: boolean;
 }
 
 const VARIANTS: Record<string, Variant> = {
@@ -76,6 +80,46 @@ const VARIANTS: Record<string, Variant> = {
     encoderParts: 2,
     weightsReading: 'staged',
   },
+  'ranges-split2-jsep': {
+    what: "ranges, encoder as 2 sessions, on onnxruntime-web's default build (JSEP WASM, as the app before)",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'default',
+  },
+  'ranges-split2-cpu': {
+    what: 'ranges, encoder as 2 sessions, on the CPU-only build (onnxruntime-web/wasm)',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+  },
+  'ranges-split2-cpu-basic': {
+    what: "ranges, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    memory: { optimization: 'basic' },
+  },
+  'ranges-split2-cpu-noopt': {
+    what: 'ranges, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    memory: { optimization: 'disabled' },
+  },
+  'blob-split2-jsep': {
+    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, JSEP build",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'default',
+    pageBlob: true,
+  },
+  'blob-split2-cpu': {
+    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, CPU-only build",
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    pageBlob: true,
+  },
   'ranges-split3': {
     what: 'ranges staged, encoder as 3 sessions (8 blocks each) created one after the other',
     loading: 'app',
@@ -111,10 +155,14 @@ interface Row {
   chromium: Measured | { error: string };
   /** --probe: Chromium's memory per process type at its peak and after each session and pair. */
   probe?: { peak: ProbeSnapshot; marks: ProbeSnapshot[] };
+  /** onnxruntime-web WASM in Node (`--node-web`). */
+  nodeWeb?: Measured | { error: string };
 }
 
 interface Measured {
   sessionCreateMs: number;
+  /** Where the creation's time went (Chromium: reads, ORT creates, our JS; node: ORT creates). */
+  startTrace?: BenchStartTrace | { summary: SessionStartSummary };
   pairMs: number;
   /** --pair512: one 512x384 pair after the 224 one (as `npm run bench` runs both). */
   pair512Ms?: number;
@@ -123,8 +171,11 @@ interface Measured {
   memoryNote: string;
 }
 
-async function measure(start: () => Promise<SteppedBackend>, pair512: boolean): Promise<Measured | { error: string }> {
-  let b: SteppedBackend | null = null;
+async function measure(
+  start: () => Promise<SteppedBackend & { startTrace?: Measured['startTrace'] | null }>,
+  pair512 = false,
+): Promise<Measured | { error: string }> {
+  let b: (SteppedBackend & { startTrace?: Measured['startTrace'] | null }) | null = null;
   try {
     b = await start();
     const pair = await b.pair(224);
@@ -132,6 +183,7 @@ async function measure(start: () => Promise<SteppedBackend>, pair512: boolean): 
     const end = await b.finish();
     return {
       sessionCreateMs: b.sessionCreateMs,
+      ...(b.startTrace ? { startTrace: b.startTrace } : {}),
       pairMs: pair.timings.pairMs,
       ...(big ? { pair512Ms: big.timings.pairMs } : {}),
       finite: pair.finite,
@@ -211,6 +263,27 @@ function markdown(rows: Row[], header: string): string {
         return `- ${r.variant}@${r.weights}: ${c.memoryNote}${big}`;
       }),
   );
+  const traced = rows.flatMap((r) =>
+    (['chromium', 'node', 'nodeWeb'] as const).flatMap((side) => {
+      const m = r[side];
+      if (!m) return [];
+      return ok(m) && m.startTrace ? [{ r, side, t: m.startTrace.summary }] : [];
+    }),
+  );
+  if (traced.length > 0) {
+    lines.push(
+      '',
+      'Session creation by step (weights read by byte ranges; ORT create = InferenceSession.create; other = our JS: graph build, layout, freeing):',
+      '',
+      '| variant | weights | runtime | total | read | ORT create (per session) | other |',
+      '|---|---|---|---|---|---|---|',
+      ...traced.map(
+        ({ r, side, t }) =>
+          `| ${r.variant} | ${r.weights} | ${side} | ${s(t.totalMs)} | ${s(t.readMs)} | ${s(t.ortCreateMs)} (` +
+          `${t.sessions.map((x) => s(x.ortCreateMs)).join(' + ')}) | ${s(t.otherMs)} |`,
+      ),
+    );
+  }
   for (const r of rows.filter((r) => r.probe)) lines.push('', ...probeTable(r));
   return lines.join('\n');
 }
@@ -220,6 +293,8 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
     options: {
       variants: { type: 'string', default: 'url-whole-file,ranges,ranges@q8' },
       threads: { type: 'string', default: '2' },
+      'ort-log': { type: 'string' },
+      'node-web': { type: 'boolean' },
       dir: { type: 'string' },
       out: { type: 'string' },
       probe: { type: 'boolean', default: false },
@@ -272,10 +347,26 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
             threads,
             id: 'node-cpu',
             label: 'onnxruntime-node CPU',
+            trace: true,
             log,
           }),
         values.pair512,
       );
+      const nodeWeb = values['node-web']
+        ? await measure(() =>
+            startNodeBackend({
+              repoRoot,
+              which: 'web',
+              checkpoint: paths.get(file)!,
+              images,
+              threads,
+              id: 'node-web',
+              label: 'onnxruntime-web WASM in Node',
+              trace: true,
+              log,
+            }),
+          )
+        : undefined;
       const config: BenchConfig = {
         id: `chromium-${v.name}`,
         label: `Chromium WASM ${v.name}`,
@@ -287,6 +378,8 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         ...(spec.encoderParts ? { encoderParts: spec.encoderParts } : {}),
         ...(spec.weightsReading ? { weightsReading: spec.weightsReading } : {}),
         ...(values.probe ? { memoryProbe: true } : {}),
+        ...(spec.ortBuild ? { ortBuild: spec.ortBuild } : {}),
+        trace: values['ort-log'] ? 'ort-log' : 'steps',
       };
       probe = null;
       const chromium = await measure(
@@ -295,7 +388,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
             config,
             weights: file,
             modelLabel: `random full-size ${v.weights}`,
-            opfsProfile,
+            ...(spec.pageBlob ? { weightsFrom: 'page-blob' as const } : { opfsProfile }),
             onBrowser: (pid) => {
               if (values.probe) probe = probeTree(pid);
             },
@@ -304,6 +397,14 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
       );
       const probed = (probe as TreeProbe | null)?.stop();
       probe = null;
+      const logDir = values['ort-log'];
+      if (logDir && ok(chromium) && chromium.startTrace && 'ortLog' in chromium.startTrace) {
+        mkdirSync(logDir, { recursive: true });
+        const logFile = join(logDir, `ort-${v.name}-${v.weights}.log`);
+        writeFileSync(logFile, `${chromium.startTrace.ortLog.join('\n')}\n`);
+        log(`  ORT log: ${logFile} (${chromium.startTrace.ortLog.length} lines)`);
+        chromium.startTrace = { ...chromium.startTrace, ortLog: [] };
+      }
       const row: Row = {
         variant: v.name,
         weights: v.weights,
@@ -311,6 +412,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         node,
         chromium,
         ...(probed ? { probe: probed } : {}),
+        ...(nodeWeb ? { nodeWeb } : {}),
       };
       log(`  -> ${JSON.stringify(row)}`);
       rows.push(row);

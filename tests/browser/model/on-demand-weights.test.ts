@@ -93,20 +93,30 @@ describe('weights read by onnxruntime-web one tensor at a time (OnDemandBytes)',
     );
   });
 
-  it("the app's path in a Web Worker: a Blob read with FileReaderSync, on demand, keeps golden parity", async () => {
-    const { config, bytes, index } = await golden();
-    const cases = await Promise.all(GOLDEN_CASES.slice(0, 2).map((c) => loadGoldenCase(c, readGolden)));
-    const worker = new Worker(new URL('./on-demand-weights.worker.ts', import.meta.url), { type: 'module' });
-    const reply = await new Promise<OnDemandReply>((resolve, reject) => {
-      worker.onmessage = (ev: MessageEvent<OnDemandReply>) => resolve(ev.data);
-      worker.onerror = (ev) => reject(new Error(ev.message || 'the worker failed to load'));
-      const req: OnDemandRequest = { weights: new Blob([bytes as BlobPart]), config, index, encoderParts: 2, cases };
-      worker.postMessage(req);
-    });
-    worker.terminate();
-    if (!reply.ok) throw new Error(reply.message);
-    expect(reply.otherParts).toBe(0);
-    expect(reply.onDemandParts).toBe(reply.expectedParts);
-    for (const err of reply.errors) for (const k of KEYS) expect(err[k], k).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
-  });
+  it.each(['cpu', 'default'] as const)(
+    "the app's path in a Web Worker: a Blob read with FileReaderSync, on demand, keeps golden parity (%s build)",
+    async (build) => {
+      const { config, bytes, index } = await golden();
+      const cases = await Promise.all(GOLDEN_CASES.slice(0, 2).map((c) => loadGoldenCase(c, readGolden)));
+      const worker = new Worker(new URL('./on-demand-weights.worker.ts', import.meta.url), { type: 'module' });
+      const reply = await new Promise<OnDemandReply>((resolve, reject) => {
+        worker.onmessage = (ev: MessageEvent<OnDemandReply>) => resolve(ev.data);
+        worker.onerror = (ev) => reject(new Error(ev.message || 'the worker failed to load'));
+        const req: OnDemandRequest = {
+          weights: new Blob([bytes as BlobPart]),
+          config,
+          index,
+          encoderParts: 2,
+          cases,
+          build,
+        };
+        worker.postMessage(req);
+      });
+      worker.terminate();
+      if (!reply.ok) throw new Error(reply.message);
+      expect(reply.otherParts).toBe(0);
+      expect(reply.onDemandParts).toBe(reply.expectedParts);
+      for (const err of reply.errors) for (const k of KEYS) expect(err[k], k).toBeLessThanOrEqual(PARITY_TOLERANCE[k]);
+    },
+  );
 });

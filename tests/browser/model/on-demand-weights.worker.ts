@@ -3,6 +3,7 @@
 import { Reloc3rModel } from '../../../src/model/reloc3r-model.ts';
 import { OnDemandBytes } from '../../../src/model/runtime/external-data-on-demand.ts';
 import { createOrtWebRuntime } from '../../../src/model/runtime/ort-web.ts';
+import { createOrtWebCpuRuntime } from '../../../src/model/runtime/ort-web-cpu.ts';
 import type { OrtRuntime } from '../../../src/model/runtime/types.ts';
 import type { Reloc3rConfig } from '../../../src/model/config.ts';
 import type { WeightIndex } from '../../../src/checkpoint/weight-index.ts';
@@ -16,6 +17,8 @@ export interface OnDemandRequest {
   index: WeightIndex;
   encoderParts: number;
   cases: GoldenCase[];
+  /** onnxruntime-web build: 'cpu' (onnxruntime-web/wasm, the app's WASM) or 'default' (JSEP). */
+  build: 'cpu' | 'default';
 }
 
 export type OnDemandReply =
@@ -25,7 +28,7 @@ export type OnDemandReply =
 self.onmessage = async (ev: MessageEvent<OnDemandRequest>) => {
   const req = ev.data;
   try {
-    const runtime = createOrtWebRuntime({ numThreads: 1 });
+    const runtime = (req.build === 'cpu' ? createOrtWebCpuRuntime : createOrtWebRuntime)({ numThreads: 1 });
     let onDemandParts = 0;
     let otherParts = 0;
     const recording: OrtRuntime = {
