@@ -60,15 +60,16 @@ export interface ChromiumBackendOptions {
   /** Called with the browser's process id just before the sessions are created (e.g. to start a memory probe). */
   onBrowser?: (rootPid: number) => void;
   /**
-   * Read the weights as the app does, from an OPFS File: the page copies the URL into OPFS once (a persistent
-   * profile in this folder, so the quota allows it and later launches find the copy). Default: Range requests.
+   * The profile folder of an 'opfs' run, reused across launches so the copy is made once (one browser at a time
+   * per folder). Unset: a fresh temp profile, removed when that browser closes.
    */
   opfsProfile?: string;
   /**
-   * 'url' (default): the file `weights` read by Range requests; 'page-blob': random full-size fp32 weights made
-   * in the page as a Blob (not timed), read by Blob slices as the app's worker reads its cached file.
+   * 'url' (default): the file `weights` read by Range requests; 'opfs': read as the app reads its weights cache,
+   * from an OPFS File (the page copies the file into OPFS once, in a persistent profile, so the quota allows it);
+   * 'page-blob': random full-size fp32 weights made in the page as a Blob (not timed), read by Blob slices.
    */
-  weightsFrom?: 'url' | 'page-blob';
+  weightsFrom?: 'url' | 'opfs' | 'page-blob';
 }
 
 export type ChromiumBackend = SteppedBackend & {
@@ -100,20 +101,24 @@ export async function startChromiumHost(
   });
   const base = server.resolvedUrls?.local[0];
   if (!base) throw new Error('vite preview gave no URL');
-  const browsers = new Set<BrowserContext>();
+  /** Open browsers, each with what closes it (and removes its fresh profile). */
+  const browsers = new Map<BrowserContext, () => Promise<void>>();
 
   async function open(o: ChromiumBackendOptions): Promise<ChromiumBackend> {
     const before = chromiumChildren();
     const launchOptions = { executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS };
-    const browser = o.opfsProfile
-      ? await chromium.launchPersistentContext(o.opfsProfile, launchOptions)
+    const freshProfile =
+      o.weightsFrom === 'opfs' && !o.opfsProfile ? mkdtempSync(join(tmpdir(), 'reloc3r-bench-profile-')) : null;
+    const profile = o.weightsFrom === 'opfs' ? (o.opfsProfile ?? freshProfile) : null;
+    const browser = profile
+      ? await chromium.launchPersistentContext(profile, launchOptions)
       : await (await chromium.launch(launchOptions)).newContext();
-    browsers.add(browser);
     const root = [...chromiumChildren()].find((pid) => !before.has(pid));
     const closeBrowser = async (): Promise<void> => {
       browsers.delete(browser);
       const launched = browser.browser();
       await browser.close();
+      if (freshProfile) rmSync(freshProfile, { recursive: true, force: true });
       await launched?.close();
     };
     try {
@@ -143,12 +148,7 @@ export async function startChromiumHost(
                 : { kind: 'url', url, configUrl: null, label },
             config,
           ),
-        [
-          o.config,
-          url,
-          o.modelLabel,
-          o.weightsFrom === 'page-blob' ? 'page-blob' : o.opfsProfile ? 'opfs' : 'url',
-        ] as const,
+        [o.config, url, o.modelLabel, o.weightsFrom ?? 'url'] as const,
       );
       return {
         id: o.config.id,
@@ -189,7 +189,7 @@ export async function startChromiumHost(
   return {
     open,
     async close() {
-      for (const b of [...browsers]) await b.close();
+      for (const close of [...browsers.values()]) await close();
       await server.close();
       rmSync(outDir, { recursive: true, force: true });
     },

@@ -388,7 +388,11 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
             config,
             weights: file,
             modelLabel: `random full-size ${v.weights}`,
-            ...(spec.pageBlob ? { weightsFrom: 'page-blob' as const } : { opfsProfile }),
+            ...(spec.pageBlob
+              ? { weightsFrom: 'page-blob' as const }
+              : opfsProfile
+                ? { weightsFrom: 'opfs' as const, opfsProfile }
+                : {}),
             onBrowser: (pid) => {
               if (values.probe) probe = probeTree(pid);
             },

@@ -319,7 +319,8 @@ export async function runBench(argv: string[]): Promise<number> {
     threads,
   });
   const openChromium = async (config: BenchConfig, weights: string): Promise<SteppedBackend> => {
-    const b = await (await chromiumHost()).open({ config, weights, modelLabel: description });
+    // Weights from an OPFS File, as the app reads its cache (Range requests would measure the bench's HTTP reads).
+    const b = await (await chromiumHost()).open({ config, weights, modelLabel: description, weightsFrom: 'opfs' });
     machine.chromium = `Chromium ${b.browserVersion}`;
     return b;
   };
