@@ -60,6 +60,26 @@ describe('benchmark page models', () => {
     expect(m).toMatchObject({ source: 'url', weightsBytes: golden.byteLength, config: { encEmbedDim: 128 } });
   });
 
+  it('copies a checkpoint URL into OPFS once and hands the worker that OPFS File', async () => {
+    const url = sharedUrl('golden/reloc3r-small/model.safetensors');
+    const dir = await (
+      await navigator.storage.getDirectory()
+    ).getDirectoryHandle('reloc3r-bench-copies', { create: true });
+    for await (const name of dir.keys()) await dir.removeEntry(name);
+    const first: string[] = [];
+    const m = await prepareModel({ kind: 'opfs-copy', url }, (s) => first.push(s));
+    expect(first.some((s) => s.startsWith('Copying'))).toBe(true);
+    if (m.weights.kind !== 'blob') throw new Error('expected the OPFS File');
+    expect(m.weights.blob).toBeInstanceOf(File);
+    const copy = new Uint8Array(await m.weights.blob.arrayBuffer());
+    expect(copy.byteLength).toBe(golden.byteLength);
+    expect(copy.findIndex((b, i) => b !== golden[i])).toBe(-1); // (toEqual on 37 MB stalls the page)
+    const again: string[] = [];
+    const m2 = await prepareModel({ kind: 'opfs-copy', url }, (s) => again.push(s));
+    expect(again).toEqual([]); // the copy is there: no second download
+    expect(m2.weightsBytes).toBe(golden.byteLength);
+  });
+
   it('generates the small random model in the page', async () => {
     const messages: string[] = [];
     const m = await prepareModel({ kind: 'random-small' }, (s) => messages.push(s));
