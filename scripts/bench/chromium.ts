@@ -10,7 +10,7 @@ import { mkdtempSync, readdirSync, readFileSync, rmSync } from 'node:fs';
 import type { IncomingMessage, ServerResponse } from 'node:http';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { chromium, type BrowserContext, type Page } from 'playwright-core';
+import { chromium, type Browser, type BrowserContext, type Page } from 'playwright-core';
 import { build, preview, type Plugin } from 'vite';
 import type { BenchConfig, BenchStartTrace } from '../../web/bench/protocol.ts';
 import type { BenchEnvironment } from '../../web/bench/runner.ts';
@@ -57,19 +57,19 @@ export interface ChromiumBackendOptions {
   /** Name of a file given to startChromiumHost. */
   weights: string;
   modelLabel: string;
+  /**
+   * 'url' (default): the file `weights` read by Range requests; 'opfs': the file copied once into OPFS (not
+   * timed; a persistent profile, since a fresh context's quota is too small), read by Blob slices of its OPFS
+   * File, as the app's worker reads its cached file.
+   */
+  weightsFrom?: 'url' | 'opfs';
+  /**
+   * Profile folder for 'opfs', kept between runs so the copy is made once (one browser at a time per folder).
+   * Unset: a fresh temp profile, removed when that browser closes.
+   */
+  profileDir?: string;
   /** Called with the browser's process id just before the sessions are created (e.g. to start a memory probe). */
   onBrowser?: (rootPid: number) => void;
-  /**
-   * The profile folder of an 'opfs' run, reused across launches so the copy is made once (one browser at a time
-   * per folder). Unset: a fresh temp profile, removed when that browser closes.
-   */
-  opfsProfile?: string;
-  /**
-   * 'url' (default): the file `weights` read by Range requests; 'opfs': read as the app reads its weights cache,
-   * from an OPFS File (the page copies the file into OPFS once, in a persistent profile, so the quota allows it);
-   * 'page-blob': random full-size fp32 weights made in the page as a Blob (not timed), read by Blob slices.
-   */
-  weightsFrom?: 'url' | 'opfs' | 'page-blob';
 }
 
 export type ChromiumBackend = SteppedBackend & {
@@ -101,28 +101,39 @@ export async function startChromiumHost(
   });
   const base = server.resolvedUrls?.local[0];
   if (!base) throw new Error('vite preview gave no URL');
-  /** Open browsers, each with what closes it (and removes its fresh profile). */
-  const browsers = new Map<BrowserContext, () => Promise<void>>();
+  /** What closes each open browser (a launched one, or a persistent context's). */
+  const closers = new Set<() => Promise<void>>();
 
   async function open(o: ChromiumBackendOptions): Promise<ChromiumBackend> {
     const before = chromiumChildren();
-    const launchOptions = { executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS };
-    const freshProfile =
-      o.weightsFrom === 'opfs' && !o.opfsProfile ? mkdtempSync(join(tmpdir(), 'reloc3r-bench-profile-')) : null;
-    const profile = o.weightsFrom === 'opfs' ? (o.opfsProfile ?? freshProfile) : null;
-    const browser = profile
-      ? await chromium.launchPersistentContext(profile, launchOptions)
-      : await (await chromium.launch(launchOptions)).newContext();
+    const launch = { executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS };
+    let page: Page;
+    let browserVersion: string;
+    let close: () => Promise<void>;
+    if (o.weightsFrom === 'opfs') {
+      const fresh = o.profileDir ? null : mkdtempSync(join(tmpdir(), 'reloc3r-bench-profile-'));
+      const context: BrowserContext = await chromium.launchPersistentContext(o.profileDir ?? fresh!, launch);
+      close = async () => {
+        await context.close();
+        if (fresh) rmSync(fresh, { recursive: true, force: true });
+      };
+      page = context.pages()[0] ?? (await context.newPage());
+      browserVersion = await page.evaluate(() => navigator.userAgent.match(/Chrome\/([\d.]+)/)?.[1] ?? 'unknown');
+    } else {
+      const browser: Browser = await chromium.launch(launch);
+      close = () => browser.close();
+      page = await browser.newPage();
+      browserVersion = browser.version();
+    }
+    closers.add(close);
     const root = [...chromiumChildren()].find((pid) => !before.has(pid));
     const closeBrowser = async (): Promise<void> => {
-      browsers.delete(browser);
-      const launched = browser.browser();
-      await browser.close();
-      if (freshProfile) rmSync(freshProfile, { recursive: true, force: true });
-      await launched?.close();
+      closers.delete(close);
+      await close();
     };
+    // Stopped on every way out: a running sampler keeps the driver's process alive.
+    let sampler: ReturnType<typeof sampleTreeMemory> | null = null;
     try {
-      const page: Page = browser.pages()[0] ?? (await browser.newPage());
       page.on('console', (m) => {
         const text = m.text();
         if (text.startsWith('[bench]')) log(`  chromium: ${text.slice(8)}`);
@@ -135,20 +146,16 @@ export async function startChromiumHost(
       if (!environment.crossOriginIsolated)
         throw new Error('the benchmark page is not cross-origin isolated: WASM threads would be off');
       const idle = root ? sampleTreeMemory(root).stop() : null;
-      const sampler = root ? sampleTreeMemory(root) : null;
+      sampler = root ? sampleTreeMemory(root) : null;
       const url = `${WEIGHTS_PREFIX}${o.weights}`;
       if (root) o.onBrowser?.(root);
       const opened = await page.evaluate(
-        ([config, url, label, from]) =>
+        ([config, url, label, opfs]) =>
           window.reloc3rBench!.open(
-            from === 'page-blob'
-              ? { kind: 'random-full' }
-              : from === 'opfs'
-                ? { kind: 'opfs-copy', url, label }
-                : { kind: 'url', url, configUrl: null, label },
+            opfs ? { kind: 'opfs', url, label } : { kind: 'url', url, configUrl: null, label },
             config,
           ),
-        [o.config, url, o.modelLabel, o.weightsFrom ?? 'url'] as const,
+        [o.config, url, o.modelLabel, o.weightsFrom === 'opfs'] as const,
       );
       return {
         id: o.config.id,
@@ -160,7 +167,7 @@ export async function startChromiumHost(
         startTrace: opened.startTrace,
         weightDtypes: [],
         environment,
-        browserVersion: browser.browser()?.version() ?? 'unknown',
+        browserVersion,
         pair: (mode) => page.evaluate(([h, m]) => window.reloc3rBench!.pair(h, m), [opened.handle, mode] as const),
         async finish() {
           const run = await page.evaluate((h) => window.reloc3rBench!.finish(h), opened.handle);
@@ -181,6 +188,7 @@ export async function startChromiumHost(
         },
       };
     } catch (e) {
+      sampler?.stop();
       await closeBrowser();
       throw e;
     }
@@ -189,7 +197,7 @@ export async function startChromiumHost(
   return {
     open,
     async close() {
-      for (const close of [...browsers.values()]) await close();
+      for (const c of [...closers]) await c();
       await server.close();
       rmSync(outDir, { recursive: true, force: true });
     },

@@ -5,7 +5,7 @@
  * ratio to onnxruntime-node comes from two runs side by side in one invocation. Reports session creation, the
  * pair, Chromium's process-tree peak PSS and Node's peak RSS. One process at a time (Chromium up to ~5 GB).
  */
-import { existsSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -35,8 +35,11 @@ interface Variant {
   encoderParts?: number;
   weightsReading?: BenchConfig['weightsReading'];
   ortBuild?: BenchConfig['ortBuild'];
-  /** Chromium reads random weights made in the page as a Blob (fp32 only), as the app reads its cached file. */
-  pageBlob?: boolean;
+  concurrentReads?: number;
+  /** false: no OrtRuntime.prepare (ORT starts inside the first session's creation). */
+  prepare?: boolean;
+  /** Chromium reads the file from OPFS (copied there once, a persistent profile), as the app its cached file. */
+  opfs?: boolean;
 }
 
 const VARIANTS: Record<string, Variant> = {
@@ -92,33 +95,59 @@ const VARIANTS: Record<string, Variant> = {
     encoderParts: 2,
     ortBuild: 'cpu',
   },
-  'ranges-split2-cpu-basic': {
-    what: "ranges, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
+  'opfs-split2-cpu-noprepare': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, ORT started by the first session (no OrtRuntime.prepare)',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    opfs: true,
+    prepare: false,
+  },
+  'opfs-split2-cpu-reads1': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, one 64 MiB Blob piece read at a time',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    opfs: true,
+    concurrentReads: 1,
+  },
+  'opfs-split2-cpu-reads4': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, four 64 MiB Blob pieces in flight',
+    loading: 'app',
+    encoderParts: 2,
+    ortBuild: 'cpu',
+    opfs: true,
+    concurrentReads: 4,
+  },
+  'opfs-split2-cpu-basic': {
+    what: "OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
     memory: { optimization: 'basic' },
+    opfs: true,
   },
-  'ranges-split2-cpu-noopt': {
-    what: 'ranges, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
+  'opfs-split2-cpu-noopt': {
+    what: 'OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
     memory: { optimization: 'disabled' },
+    opfs: true,
   },
-  'blob-split2-jsep': {
-    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, JSEP build",
+  'opfs-split2-jsep': {
+    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, default (JSEP) build",
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'default',
-    pageBlob: true,
+    opfs: true,
   },
-  'blob-split2-cpu': {
-    what: "the app's path: a Blob's slices (random weights made in the page), encoder as 2 sessions, CPU-only build",
+  'opfs-split2-cpu': {
+    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, CPU-only build",
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
-    pageBlob: true,
+    opfs: true,
   },
   'ranges-split3': {
     what: 'ranges staged, encoder as 3 sessions (8 blocks each) created one after the other',
@@ -298,11 +327,11 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
       dir: { type: 'string' },
       out: { type: 'string' },
       probe: { type: 'boolean', default: false },
-      source: { type: 'string', default: 'opfs' },
+      source: { type: 'string' },
       pair512: { type: 'boolean', default: false },
     },
   });
-  if (values.source !== 'opfs' && values.source !== 'url')
+  if (values.source !== undefined && values.source !== 'opfs' && values.source !== 'url')
     throw new CliError(`--source is opfs (the app's OPFS File) or url (Range requests), got '${values.source}'`, 2);
   const threads = Number(values.threads);
   if (!Number.isInteger(threads) || threads < 1) throw new CliError(`--threads must be >= 1, got ${values.threads}`, 2);
@@ -323,7 +352,6 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
   };
   const paths = new Map<string, string>();
   for (const w of new Set(wanted.map((v) => v.weights))) paths.set(`${w}.safetensors`, await files[w]());
-  const opfsProfile = values.source === 'opfs' ? mkdtempSync(join(tmpdir(), 'reloc3r-footprint-profile-')) : undefined;
   let probe: TreeProbe | null = null;
   const host = await startChromiumHost(repoRoot, paths, (line) => {
     const mark = /probe: (.*)$/.exec(line);
@@ -379,20 +407,19 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         ...(spec.weightsReading ? { weightsReading: spec.weightsReading } : {}),
         ...(values.probe ? { memoryProbe: true } : {}),
         ...(spec.ortBuild ? { ortBuild: spec.ortBuild } : {}),
+        ...(spec.prepare === false ? { prepare: false } : {}),
+        ...(spec.concurrentReads ? { concurrentReads: spec.concurrentReads } : {}),
         trace: values['ort-log'] ? 'ort-log' : 'steps',
       };
       probe = null;
+      const opfs = values.source ? values.source === 'opfs' : spec.opfs === true;
       const chromium = await measure(
         () =>
           host.open({
             config,
             weights: file,
             modelLabel: `random full-size ${v.weights}`,
-            ...(spec.pageBlob
-              ? { weightsFrom: 'page-blob' as const }
-              : opfsProfile
-                ? { weightsFrom: 'opfs' as const, opfsProfile }
-                : {}),
+            ...(opfs ? { weightsFrom: 'opfs' as const, profileDir: join(dir, 'chromium-profile') } : {}),
             onBrowser: (pid) => {
               if (values.probe) probe = probeTree(pid);
             },
@@ -423,12 +450,11 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
     }
   } finally {
     await host.close();
-    if (opfsProfile) rmSync(opfsProfile, { recursive: true, force: true });
   }
   const header =
     `Machine: ${machineLine(machine)}; load average at start ${machine.loadAverage}. ` +
     `Command: \`reloc3r bench footprint ${argv.join(' ')}\`. ` +
-    `Chromium: WASM, ${threads} threads, cross-origin isolated, the app's bench page, weights ${values.source === 'opfs' ? "read from an OPFS copy of the file (the app's path)" : 'read by Range requests'}; ` +
+    `Chromium: WASM, ${threads} threads, cross-origin isolated, the app's bench page, weights ${values.source === 'opfs' ? "read from an OPFS copy of the file (the app's path)" : values.source === 'url' ? 'read by Range requests' : "by variant (opfs-*: an OPFS copy, the app's path; others: Range requests)"}; ` +
     `node: onnxruntime-node CPU, ${threads} threads, graphs by path beside a hard link.`;
   const md = markdown(rows, header);
   if (values.out) {

@@ -9,6 +9,8 @@ export interface ByteSource {
   readonly size: number;
   /** `length` bytes from `offset`; fewer only at the end of the file. */
   read(offset: number, length: number): Promise<Uint8Array>;
+  /** How many pieces readOwned keeps in flight at once (default 1). */
+  readonly concurrentReads?: number;
 }
 
 /** A source that can also read synchronously (a Blob in a Web Worker, through FileReaderSync). */
@@ -38,15 +40,19 @@ interface FileReaderSyncLike {
  * A Blob or File (disk-backed in browsers: only the requested slice is read); in a Web Worker it also reads
  * synchronously (FileReaderSync, which only workers have).
  */
-export function blobSource(blob: Blob): ByteSource | SyncByteSource {
+export function blobSource(blob: Blob, options: { concurrentReads?: number } = {}): ByteSource | SyncByteSource {
   const read = async (offset: number, length: number): Promise<Uint8Array> =>
     new Uint8Array(await blob.slice(offset, offset + length).arrayBuffer());
-  const Reader = (globalThis as { FileReaderSync?: new () => FileReaderSyncLike }).FileReaderSync;
-  if (!Reader) return { size: blob.size, read };
-  const reader = new Reader();
-  return {
+  const base = {
     size: blob.size,
     read,
+    ...(options.concurrentReads ? { concurrentReads: options.concurrentReads } : {}),
+  };
+  const Reader = (globalThis as { FileReaderSync?: new () => FileReaderSyncLike }).FileReaderSync;
+  if (!Reader) return base;
+  const reader = new Reader();
+  return {
+    ...base,
     readSync: (offset, length) => new Uint8Array(reader.readAsArrayBuffer(blob.slice(offset, offset + length))),
   };
 }
@@ -68,7 +74,7 @@ export async function readExactly(
 /**
  * `length` bytes from `offset` in a new buffer that only the caller holds (freeOwned may free it at once), read
  * in pieces of at most `pieceBytes` (64 MiB) written straight into it, so a big range is never held twice while
- * it is read; throws if the source has fewer bytes.
+ * it is read (`source.concurrentReads` pieces in flight at once); throws if the source has fewer bytes.
  */
 export async function readOwned(
   source: ByteSource,
@@ -78,11 +84,16 @@ export async function readOwned(
   pieceBytes = 64 << 20,
 ): Promise<Uint8Array> {
   const out = new Uint8Array(length);
-  for (let done = 0; done < length;) {
-    const piece = await readExactly(source, offset + done, Math.min(pieceBytes, length - done), what);
-    out.set(piece, done);
-    done += piece.byteLength;
-  }
+  let next = 0;
+  const worker = async (): Promise<void> => {
+    while (next < length) {
+      const at = next;
+      next += Math.min(pieceBytes, length - at);
+      out.set(await readExactly(source, offset + at, next - at, what), at);
+    }
+  };
+  const lanes = Math.max(1, Math.min(source.concurrentReads ?? 1, Math.ceil(length / pieceBytes)));
+  await Promise.all(Array.from({ length: lanes }, worker));
   return out;
 }
 

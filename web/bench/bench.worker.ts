@@ -14,7 +14,7 @@ import type { BenchJob, BenchStartTrace, BenchWeights, BenchWorkerEvent, BenchWo
 import { SessionStartTrace } from '../../src/bench/session-start.ts';
 import type { OrtRuntime } from '../../src/model/runtime/types.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
-import { encoderPartsFor, weightsSource } from '../../src/worker/model-source.ts';
+import { encoderPartsFor, ortBuildFor, weightsSource } from '../../src/worker/model-source.ts';
 import { probeWasmMemories, type WasmHeapProbe } from './memory-probe.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
@@ -48,7 +48,11 @@ function sourceOf(weights: BenchWeights, size: number): ByteSource | SyncByteSou
 }
 
 /** The source without its synchronous read: each session's ranges are then staged in JS buffers first. */
-const staged = (source: ByteSource): ByteSource => ({ size: source.size, read: (o, l) => source.read(o, l) });
+const staged = (source: ByteSource): ByteSource => ({
+  size: source.size,
+  read: (o, l) => source.read(o, l),
+  ...(source.concurrentReads ? { concurrentReads: source.concurrentReads } : {}),
+});
 
 async function indexOf(weights: BenchWeights, size: number): Promise<WeightIndex> {
   return readWeightIndex(sourceOf(weights, size));
@@ -94,18 +98,21 @@ async function runJob(job: BenchJob): Promise<void> {
     const appSource = wholeFile
       ? null
       : m.weights.kind === 'blob'
-        ? weightsSource(m.weights.blob)
+        ? config.concurrentReads
+          ? blobSource(m.weights.blob, { concurrentReads: config.concurrentReads })
+          : weightsSource(m.weights.blob)
         : sourceOf(m.weights, m.weightsBytes);
     const ranges = appSource && config.weightsReading === 'staged' ? staged(appSource) : appSource;
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
     if (config.memoryProbe) probe = probeWasmMemories();
-    const ortBuild = config.ortBuild ?? 'default';
+    const ortBuild = config.ortBuild ?? ortBuildFor(config.backend);
     const ortLog = config.trace === 'ort-log' ? captureConsole() : null;
     const runtime = probed(await ortRuntime(ortBuild, config.threads, ortLog !== null));
     post({ type: 'status', message: `${config.label}: creating the sessions` });
     const trace = config.trace ? new SessionStartTrace() : null;
     const t0 = performance.now();
+    if (config.prepare !== false) runtime.prepare?.(config.backend);
     const weights = ranges ? (trace ? trace.source(ranges) : ranges) : null;
     model = await Reloc3rModel.create({
       runtime: trace ? trace.runtime(runtime) : runtime,

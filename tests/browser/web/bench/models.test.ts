@@ -62,12 +62,10 @@ describe('benchmark page models', () => {
 
   it('copies a checkpoint URL into OPFS once and hands the worker that OPFS File', async () => {
     const url = sharedUrl('golden/reloc3r-small/model.safetensors');
-    const dir = await (
-      await navigator.storage.getDirectory()
-    ).getDirectoryHandle('reloc3r-bench-copies', { create: true });
+    const dir = await (await navigator.storage.getDirectory()).getDirectoryHandle('reloc3r-bench', { create: true });
     for await (const name of dir.keys()) await dir.removeEntry(name);
     const first: string[] = [];
-    const m = await prepareModel({ kind: 'opfs-copy', url }, (s) => first.push(s));
+    const m = await prepareModel({ kind: 'opfs', url }, (s) => first.push(s));
     expect(first.some((s) => s.startsWith('Copying'))).toBe(true);
     if (m.weights.kind !== 'blob') throw new Error('expected the OPFS File');
     expect(m.weights.blob).toBeInstanceOf(File);
@@ -75,7 +73,7 @@ describe('benchmark page models', () => {
     expect(copy.byteLength).toBe(golden.byteLength);
     expect(copy.findIndex((b, i) => b !== golden[i])).toBe(-1); // (toEqual on 37 MB stalls the page)
     const again: string[] = [];
-    const m2 = await prepareModel({ kind: 'opfs-copy', url }, (s) => again.push(s));
+    const m2 = await prepareModel({ kind: 'opfs', url }, (s) => again.push(s));
     expect(again).toEqual([]); // the copy is there: no second download
     expect(m2.weightsBytes).toBe(golden.byteLength);
   });
