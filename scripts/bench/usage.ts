@@ -165,8 +165,15 @@ Its random checkpoints (fp32, fp16, q8) go into --dir.
                     started ahead of the first session), opfs-split2-cpu-reads1 / -reads4 (1 or 4
                     Blob pieces in flight), opfs-split2-jsep / opfs-split2-cpu
                     (Chromium reads the file from OPFS, as the app its cache: copied once into a profile
-                    kept in --dir/chromium-profile)
+                    kept in --dir/chromium-profile); on-demand / on-demand-split2 / on-demand-arena (ORT
+                    reads each tensor as it creates a session, the app's path; the ranges* variants
+                    stage each session's ranges in JS buffers first, the earlier path)
                                                             default url-whole-file,ranges,ranges@q8
+  --source S        opfs | url: every variant reads the file from an OPFS copy / by Range requests
+                    (unset: each variant's own)
+  --probe           also Chromium's PSS per process type at its peak and after each session and pair,
+                    with the wasm heap's size and residency
+  --pair512         also one 512x384 pair after the 224 one (as npm run bench runs both)
   --node-web        also onnxruntime-web WASM in Node per variant (its own process)
   --ort-log DIR     keep ORT's verbose log of each Chromium session creation there, one file per variant
                     (timestamps in ms since the creation began; verbose logging itself slows it)
