@@ -63,8 +63,13 @@ export interface ChromiumBackendOptions {
    * File, as the app's worker reads its cached file.
    */
   weightsFrom?: 'url' | 'opfs';
-  /** Profile folder for 'opfs' (kept between runs so the copy is made once). */
+  /**
+   * Profile folder for 'opfs', kept between runs so the copy is made once (one browser at a time per folder).
+   * Unset: a fresh temp profile, removed when that browser closes.
+   */
   profileDir?: string;
+  /** Called with the browser's process id just before the sessions are created (e.g. to start a memory probe). */
+  onBrowser?: (rootPid: number) => void;
 }
 
 export type ChromiumBackend = SteppedBackend & {
@@ -106,9 +111,12 @@ export async function startChromiumHost(
     let browserVersion: string;
     let close: () => Promise<void>;
     if (o.weightsFrom === 'opfs') {
-      if (!o.profileDir) throw new Error("weightsFrom 'opfs' needs a profileDir");
-      const context: BrowserContext = await chromium.launchPersistentContext(o.profileDir, launch);
-      close = () => context.close();
+      const fresh = o.profileDir ? null : mkdtempSync(join(tmpdir(), 'reloc3r-bench-profile-'));
+      const context: BrowserContext = await chromium.launchPersistentContext(o.profileDir ?? fresh!, launch);
+      close = async () => {
+        await context.close();
+        if (fresh) rmSync(fresh, { recursive: true, force: true });
+      };
       page = context.pages()[0] ?? (await context.newPage());
       browserVersion = await page.evaluate(() => navigator.userAgent.match(/Chrome\/([\d.]+)/)?.[1] ?? 'unknown');
     } else {
@@ -140,6 +148,7 @@ export async function startChromiumHost(
       const idle = root ? sampleTreeMemory(root).stop() : null;
       sampler = root ? sampleTreeMemory(root) : null;
       const url = `${WEIGHTS_PREFIX}${o.weights}`;
+      if (root) o.onBrowser?.(root);
       const opened = await page.evaluate(
         ([config, url, label, opfs]) =>
           window.reloc3rBench!.open(

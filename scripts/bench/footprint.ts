@@ -22,6 +22,7 @@ import { startChromiumHost } from './chromium.ts';
 import { machineInfo } from './machine.ts';
 import { machineLine } from './report.ts';
 import { startNodeBackend, type SteppedBackend } from './stepped.ts';
+import { probeTree, type ProbeSnapshot, type TreeProbe } from './footprint-probe.ts';
 
 const repoRoot = resolve(dirname(fileURLToPath(import.meta.url)), '../..');
 const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
@@ -32,6 +33,7 @@ interface Variant {
   loading: BenchConfig['loading'];
   memory?: SessionMemoryOptions;
   encoderParts?: number;
+  weightsReading?: BenchConfig['weightsReading'];
   ortBuild?: BenchConfig['ortBuild'];
   /** false: no OrtRuntime.prepare (ORT starts inside the first session's creation). */
   prepare?: boolean;
@@ -41,46 +43,58 @@ interface Variant {
 
 const VARIANTS: Record<string, Variant> = {
   'url-whole-file': {
-    what: 'whole file by URL to both sessions (the earlier app path)',
+    what: 'whole file by URL to both sessions (the earliest app path)',
     loading: 'url-whole-file',
   },
   ranges: {
-    what: "each session's byte ranges, freed once it exists, encoder in one session (the app before the split)",
+    what: "each session's byte ranges staged in JS buffers, freed once it exists, encoder in one session",
     loading: 'app',
     encoderParts: 1,
+    weightsReading: 'staged',
   },
   'ranges-prepack': {
     what: 'ranges, MLAS prepacking on',
     loading: 'app',
     memory: { prepacking: true },
+    weightsReading: 'staged',
   },
   'ranges-no-prepack': {
     what: 'ranges, MLAS prepacking off (session.disable_prepacking)',
     loading: 'app',
     memory: { prepacking: false },
+    weightsReading: 'staged',
   },
   'ranges-arena': {
     what: 'ranges, CPU arena + memory pattern on',
     loading: 'app',
     memory: { cpuArena: true, memPattern: true },
+    weightsReading: 'staged',
   },
-  'ranges-basic-opt': { what: "ranges, graph optimisation 'basic'", loading: 'app', memory: { optimization: 'basic' } },
+  'ranges-basic-opt': {
+    what: "ranges, graph optimisation 'basic'",
+    loading: 'app',
+    memory: { optimization: 'basic' },
+    weightsReading: 'staged',
+  },
   'ranges-split2': {
-    what: 'ranges, encoder as 2 sessions (blocks 0-11, 12-23) created one after the other (the app now on WASM)',
+    what: 'ranges staged, encoder as 2 sessions (blocks 0-11, 12-23) created one after the other (the app before run 6)',
     loading: 'app',
     encoderParts: 2,
+    weightsReading: 'staged',
   },
   'ranges-split2-jsep': {
     what: "ranges, encoder as 2 sessions, on onnxruntime-web's default build (JSEP WASM, as the app before)",
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'default',
+    weightsReading: 'staged',
   },
   'ranges-split2-cpu': {
     what: 'ranges, encoder as 2 sessions, on the CPU-only build (onnxruntime-web/wasm)',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu-noprepare': {
     what: 'OPFS file, encoder as 2 sessions, CPU-only build, ORT started by the first session (no OrtRuntime.prepare)',
@@ -89,6 +103,7 @@ const VARIANTS: Record<string, Variant> = {
     ortBuild: 'cpu',
     opfs: true,
     prepare: false,
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu-basic': {
     what: "OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
@@ -97,6 +112,7 @@ const VARIANTS: Record<string, Variant> = {
     ortBuild: 'cpu',
     memory: { optimization: 'basic' },
     opfs: true,
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu-noopt': {
     what: 'OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
@@ -105,25 +121,55 @@ const VARIANTS: Record<string, Variant> = {
     ortBuild: 'cpu',
     memory: { optimization: 'disabled' },
     opfs: true,
+    weightsReading: 'staged',
   },
   'opfs-split2-jsep': {
-    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, default (JSEP) build",
+    what: 'OPFS file, ranges staged from Blob slices, encoder as 2 sessions, default (JSEP) build',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'default',
     opfs: true,
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu': {
-    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, CPU-only build",
+    what: 'OPFS file, ranges staged from Blob slices, encoder as 2 sessions, CPU-only build',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
     opfs: true,
+    weightsReading: 'staged',
   },
   'ranges-split3': {
-    what: 'ranges, encoder as 3 sessions (8 blocks each) created one after the other',
+    what: 'ranges staged, encoder as 3 sessions (8 blocks each) created one after the other',
     loading: 'app',
     encoderParts: 3,
+    weightsReading: 'staged',
+  },
+  'on-demand': {
+    what: 'ORT reads each tensor as it creates the session (OnDemandBytes), encoder in one session',
+    loading: 'app',
+    encoderParts: 1,
+    weightsReading: 'on-demand',
+  },
+  'on-demand-split2': {
+    what: 'on-demand, encoder as 2 sessions',
+    loading: 'app',
+    encoderParts: 2,
+    weightsReading: 'on-demand',
+  },
+  'on-demand-split2-jsep': {
+    what: "on-demand, encoder as 2 sessions, on onnxruntime-web's default build (JSEP WASM)",
+    loading: 'app',
+    encoderParts: 2,
+    weightsReading: 'on-demand',
+    ortBuild: 'default',
+  },
+  'on-demand-arena': {
+    what: 'on-demand, encoder in one session, CPU arena + memory pattern on',
+    loading: 'app',
+    encoderParts: 1,
+    memory: { cpuArena: true, memPattern: true },
+    weightsReading: 'on-demand',
   },
 };
 
@@ -133,6 +179,8 @@ interface Row {
   what: string;
   node: Measured | { error: string };
   chromium: Measured | { error: string };
+  /** --probe: Chromium's memory per process type at its peak and after each session and pair. */
+  probe?: { peak: ProbeSnapshot; marks: ProbeSnapshot[] };
   /** onnxruntime-web WASM in Node (`--node-web`). */
   nodeWeb?: Measured | { error: string };
 }
@@ -142,6 +190,8 @@ interface Measured {
   /** Where the creation's time went (Chromium: reads, ORT creates, our JS; node: ORT creates). */
   startTrace?: BenchStartTrace | { summary: SessionStartSummary };
   pairMs: number;
+  /** --pair512: one 512x384 pair after the 224 one (as `npm run bench` runs both). */
+  pair512Ms?: number;
   finite: boolean;
   peakMemoryMb: number | null;
   memoryNote: string;
@@ -149,16 +199,19 @@ interface Measured {
 
 async function measure(
   start: () => Promise<SteppedBackend & { startTrace?: Measured['startTrace'] | null }>,
+  pair512 = false,
 ): Promise<Measured | { error: string }> {
   let b: (SteppedBackend & { startTrace?: Measured['startTrace'] | null }) | null = null;
   try {
     b = await start();
     const pair = await b.pair(224);
+    const big = pair512 ? await b.pair(512) : null;
     const end = await b.finish();
     return {
       sessionCreateMs: b.sessionCreateMs,
       ...(b.startTrace ? { startTrace: b.startTrace } : {}),
       pairMs: pair.timings.pairMs,
+      ...(big ? { pair512Ms: big.timings.pairMs } : {}),
       finite: pair.finite,
       peakMemoryMb: end.peakMemoryMb,
       memoryNote: end.memoryNote,
@@ -183,6 +236,22 @@ async function q8File(fp32: string, dir: string): Promise<string> {
   const { rename } = await import('node:fs/promises');
   await rename(`${out}.partial`, out);
   return out;
+}
+
+function probeTable(r: Row): string[] {
+  const { peak, marks } = r.probe!;
+  const all = [...marks, peak];
+  const types = [...new Set(all.flatMap((m) => Object.keys(m.byType)))].sort();
+  return [
+    `${r.variant}@${r.weights}, Chromium PSS per process type (MiB) and the renderer's wasm heap resident (MiB):`,
+    '',
+    `| moment | ${types.join(' | ')} | tree | wasm heap resident |`,
+    `|---|${types.map(() => '---|').join('')}---|---|`,
+    ...all.map(
+      (m) =>
+        `| ${m.what} | ${types.map((t) => m.byType[t] ?? 0).join(' | ')} | ${m.totalMb} | ${m.wasmHeapRssMb ?? ''} |`,
+    ),
+  ];
 }
 
 const s = (ms: number): string => `${(ms / 1000).toFixed(1)} s`;
@@ -214,7 +283,11 @@ function markdown(rows: Row[], header: string): string {
     '',
     ...rows
       .filter((r) => ok(r.chromium))
-      .map((r) => `- ${r.variant}@${r.weights}: ${(r.chromium as Measured).memoryNote}`),
+      .map((r) => {
+        const c = r.chromium as Measured;
+        const big = c.pair512Ms !== undefined ? `; 512x384 pair ${s(c.pair512Ms)}` : '';
+        return `- ${r.variant}@${r.weights}: ${c.memoryNote}${big}`;
+      }),
   );
   const traced = rows.flatMap((r) =>
     (['chromium', 'node', 'nodeWeb'] as const).flatMap((side) => {
@@ -237,6 +310,7 @@ function markdown(rows: Row[], header: string): string {
       ),
     );
   }
+  for (const r of rows.filter((r) => r.probe)) lines.push('', ...probeTable(r));
   return lines.join('\n');
 }
 
@@ -249,8 +323,13 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
       'node-web': { type: 'boolean' },
       dir: { type: 'string' },
       out: { type: 'string' },
+      probe: { type: 'boolean', default: false },
+      source: { type: 'string' },
+      pair512: { type: 'boolean', default: false },
     },
   });
+  if (values.source !== undefined && values.source !== 'opfs' && values.source !== 'url')
+    throw new CliError(`--source is opfs (the app's OPFS File) or url (Range requests), got '${values.source}'`, 2);
   const threads = Number(values.threads);
   if (!Number.isInteger(threads) || threads < 1) throw new CliError(`--threads must be >= 1, got ${values.threads}`, 2);
   const wanted = values.variants.split(',').map((v) => {
@@ -270,7 +349,12 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
   };
   const paths = new Map<string, string>();
   for (const w of new Set(wanted.map((v) => v.weights))) paths.set(`${w}.safetensors`, await files[w]());
-  const host = await startChromiumHost(repoRoot, paths, log);
+  let probe: TreeProbe | null = null;
+  const host = await startChromiumHost(repoRoot, paths, (line) => {
+    const mark = /probe: (.*)$/.exec(line);
+    if (mark && probe) probe.mark(mark[1]);
+    log(line);
+  });
   const profileDir = join(dir, 'chromium-profile');
   const images = IMAGES.map((f) => join(repoRoot, 'public/examples', f));
   const rows: Row[] = [];
@@ -279,18 +363,20 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
       const spec = VARIANTS[v.name];
       const file = `${v.weights}.safetensors`;
       log(`== ${v.name}@${v.weights}: onnxruntime-node, then Chromium`);
-      const node = await measure(() =>
-        startNodeBackend({
-          repoRoot,
-          which: 'node',
-          checkpoint: paths.get(file)!,
-          images,
-          threads,
-          id: 'node-cpu',
-          label: 'onnxruntime-node CPU',
-          trace: true,
-          log,
-        }),
+      const node = await measure(
+        () =>
+          startNodeBackend({
+            repoRoot,
+            which: 'node',
+            checkpoint: paths.get(file)!,
+            images,
+            threads,
+            id: 'node-cpu',
+            label: 'onnxruntime-node CPU',
+            trace: true,
+            log,
+          }),
+        values.pair512,
       );
       const nodeWeb = values['node-web']
         ? await measure(() =>
@@ -316,18 +402,29 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         loading: spec.loading,
         ...(spec.memory ? { sessionMemory: spec.memory } : {}),
         ...(spec.encoderParts ? { encoderParts: spec.encoderParts } : {}),
+        ...(spec.weightsReading ? { weightsReading: spec.weightsReading } : {}),
+        ...(values.probe ? { memoryProbe: true } : {}),
         ...(spec.ortBuild ? { ortBuild: spec.ortBuild } : {}),
         ...(spec.prepare === false ? { prepare: false } : {}),
         trace: values['ort-log'] ? 'ort-log' : 'steps',
       };
-      const chromium = await measure(() =>
-        host.open({
-          config,
-          weights: file,
-          modelLabel: `random full-size ${v.weights}`,
-          ...(spec.opfs ? { weightsFrom: 'opfs' as const, profileDir } : {}),
-        }),
+      probe = null;
+      const opfs = values.source ? values.source === 'opfs' : spec.opfs === true;
+      const chromium = await measure(
+        () =>
+          host.open({
+            config,
+            weights: file,
+            modelLabel: `random full-size ${v.weights}`,
+            ...(opfs ? { weightsFrom: 'opfs' as const, profileDir } : {}),
+            onBrowser: (pid) => {
+              if (values.probe) probe = probeTree(pid);
+            },
+          }),
+        values.pair512,
       );
+      const probed = (probe as TreeProbe | null)?.stop();
+      probe = null;
       const logDir = values['ort-log'];
       if (logDir && ok(chromium) && chromium.startTrace && 'ortLog' in chromium.startTrace) {
         mkdirSync(logDir, { recursive: true });
@@ -336,12 +433,13 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         log(`  ORT log: ${logFile} (${chromium.startTrace.ortLog.length} lines)`);
         chromium.startTrace = { ...chromium.startTrace, ortLog: [] };
       }
-      const row = {
+      const row: Row = {
         variant: v.name,
         weights: v.weights,
         what: spec.what,
         node,
         chromium,
+        ...(probed ? { probe: probed } : {}),
         ...(nodeWeb ? { nodeWeb } : {}),
       };
       log(`  -> ${JSON.stringify(row)}`);
@@ -354,8 +452,9 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
   }
   const header =
     `Machine: ${machineLine(machine)}; load average at start ${machine.loadAverage}. ` +
-    `Command: \`reloc3r bench footprint --variants ${values.variants} --threads ${threads}\`. ` +
-    `Chromium: WASM, ${threads} threads, cross-origin isolated, the app's bench page; node: onnxruntime-node CPU, ${threads} threads, byte ranges.`;
+    `Command: \`reloc3r bench footprint ${argv.join(' ')}\`. ` +
+    `Chromium: WASM, ${threads} threads, cross-origin isolated, the app's bench page, weights ${values.source === 'opfs' ? "read from an OPFS copy of the file (the app's path)" : values.source === 'url' ? 'read by Range requests' : "by variant (opfs-*: an OPFS copy, the app's path; others: Range requests)"}; ` +
+    `node: onnxruntime-node CPU, ${threads} threads, graphs by path beside a hard link.`;
   const md = markdown(rows, header);
   if (values.out) {
     writeFileSync(resolve(values.out), `${md}\n\n\`\`\`json\n${JSON.stringify(rows, null, 1)}\n\`\`\`\n`);

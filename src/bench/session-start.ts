@@ -3,7 +3,7 @@
  * ORT session creation is timed, in order, against one clock. What is left of the total is our JS between them
  * (graph building, layout planning, freeing the staged buffers).
  */
-import type { ByteSource } from '../checkpoint/byte-source.ts';
+import { type ByteSource, type SyncByteSource, canReadSync } from '../checkpoint/byte-source.ts';
 import type { OrtRuntime, PathLoadingRuntime } from '../model/runtime/types.ts';
 
 export interface SessionStartStep {
@@ -36,16 +36,19 @@ export class SessionStartTrace {
     return r;
   }
 
-  source(source: ByteSource): ByteSource {
-    return {
-      size: source.size,
-      read: (offset, length) =>
-        this.timed(
-          'read',
-          () => source.read(offset, length),
-          (b) => b.byteLength,
-        ),
-    };
+  /**
+   * The source with its reads timed. A synchronous read is passed through untimed: onnxruntime-web calls it per
+   * tensor inside InferenceSession.create (OnDemandBytes), so its time is part of 'ort-create'.
+   */
+  source(source: ByteSource): ByteSource | SyncByteSource {
+    const read: ByteSource['read'] = (offset, length) =>
+      this.timed(
+        'read',
+        () => source.read(offset, length),
+        (b) => b.byteLength,
+      );
+    if (!canReadSync(source)) return { size: source.size, read };
+    return { size: source.size, read, readSync: (offset, length) => source.readSync(offset, length) };
   }
 
   runtime<R extends OrtRuntime>(runtime: R): R {

@@ -39,6 +39,13 @@ export interface BenchConfig {
   sessionMemory?: SessionMemoryOptions;
   /** Sessions the encoder is split into (Reloc3rModelOptions.encoderParts); unset: the app's (encoderPartsFor). */
   encoderParts?: number;
+  /**
+   * 'on-demand' (the app's, unset): ORT reads each tensor from the source as it creates a session
+   * (OnDemandBytes); 'staged': each session's ranges are first read into JS buffers (the earlier path).
+   */
+  weightsReading?: 'on-demand' | 'staged';
+  /** Report the wasm heap after each session and pair ('probe: ...' status lines; footprint --probe). */
+  memoryProbe?: boolean;
   /** onnxruntime-web build of WASM sessions: 'cpu' (onnxruntime-web/wasm) or 'default' (JSEP); unset: the app's. */
   ortBuild?: 'cpu' | 'default';
   /** Start ORT in the background as the app's worker does (OrtRuntime.prepare); default true. */

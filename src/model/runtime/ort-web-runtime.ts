@@ -99,6 +99,7 @@ export function ortWebBuild(ort: OrtWeb, backends: readonly Backend[]): OrtWebBu
         name: 'onnxruntime-web',
         backends,
         acceptsUrlData: true,
+        readsExternalDataOnDemand: true,
         prepare(backend: Backend) {
           if (threadsFixed !== undefined || !backends.includes(backend)) return;
           // A failure here shows again, with its message, on the first real session.
