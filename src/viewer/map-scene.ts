@@ -22,10 +22,8 @@
 import { BufferGeometry, LineBasicMaterial, LineSegments, Vector3 } from 'three';
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import { CameraFrustum, type FrustumImage } from './camera-frustum.ts';
-import { checkFrustumScale, CoreScene } from './core-scene.ts';
-import { FrustumPicker, screenPositionOf } from './frustum-picker.ts';
-import { MotionOverlaySlot, type MotionOverlay, type MotionOverlayData } from './motion-overlay.ts';
-import type { ViewerOptions } from './orbit-viewer.ts';
+import { checkFrustumScale } from './core-scene.ts';
+import { SelectableScene, type SelectableSceneOptions } from './selectable-scene.ts';
 
 export interface MapQuery {
   index: number;
@@ -44,41 +42,14 @@ interface Placed {
   centre: Vector3;
 }
 
-export interface MapSceneOptions extends ViewerOptions {
-  frustumScale?: number;
-  onSelect?: (index: number) => void;
-}
+export type MapSceneOptions = SelectableSceneOptions;
 
-export class MapScene extends CoreScene {
-  onSelect: ((index: number) => void) | null;
+export class MapScene extends SelectableScene {
   private database: Placed[] = [];
   private readonly queries = new Map<number, Placed & { links: LineSegments<BufferGeometry, LineBasicMaterial> }>();
-  private frustumScale: number;
-  private autoFrame = true;
-  private selected: number | null = null;
-  private readonly picker: FrustumPicker;
-  private readonly overlay: MotionOverlaySlot;
 
   constructor(canvas: HTMLCanvasElement, options: MapSceneOptions = {}) {
     super('MapScene', canvas, options);
-    this.frustumScale = options.frustumScale ?? 0.1;
-    this.onSelect = options.onSelect ?? null;
-    this.core.onUserMove(() => {
-      this.autoFrame = false;
-    });
-    this.picker = new FrustumPicker(this.core, (index) => {
-      this.selectQuery(index);
-      this.onSelect?.(index);
-    });
-    this.overlay = new MotionOverlaySlot(this.core.content);
-  }
-
-  get selectedIndex(): number | null {
-    return this.selected;
-  }
-
-  get motionOverlay(): MotionOverlay | null {
-    return this.overlay.current;
   }
 
   get databaseCount(): number {
@@ -101,18 +72,13 @@ export class MapScene extends CoreScene {
     return { frustum, centre: new Vector3().setFromMatrixPosition(frustum.object.matrix) };
   }
 
-  private changed(): void {
-    if (this.autoFrame) this.core.resetView();
-    else this.core.requestRender();
-  }
-
   setDatabase(cameras: readonly Mat4Rows[]): void {
     this.assertLive();
     this.clearQueries();
     for (const d of this.database) d.frustum.dispose();
     this.database = cameras.map((c) => this.place(c, MAP_COLORS.database));
     this.autoFrame = true;
-    this.changed();
+    this.contentChanged();
   }
 
   addQuery(q: MapQuery): void {
@@ -123,7 +89,7 @@ export class MapScene extends CoreScene {
     this.removeQuery(q.index);
     const placed = this.place(q.camToWorld, q.degenerate ? MAP_COLORS.degenerate : MAP_COLORS.query, q.image, q.aspect);
     const points = q.database.flatMap((d) => [placed.centre, this.database[d].centre]);
-    if (this.selected === q.index) placed.frustum.setHighlighted(true);
+    if (this.selectedIndex === q.index) placed.frustum.setHighlighted(true);
     this.picker.add(placed.frustum.pickTarget, q.index);
     const links = new LineSegments(
       new BufferGeometry().setFromPoints(points),
@@ -131,39 +97,22 @@ export class MapScene extends CoreScene {
     );
     this.core.content.add(links);
     this.queries.set(q.index, { ...placed, links });
-    this.changed();
+    this.contentChanged();
   }
 
   clearQueries(): void {
     this.assertLive();
     for (const i of [...this.queries.keys()]) this.removeQuery(i);
-    this.selected = null;
-    this.overlay.set(null);
-    this.core.requestRender();
+    this.select(null);
+    this.setMotionOverlay(null);
   }
 
   selectQuery(index: number | null): void {
-    this.assertLive();
-    if (index === this.selected) return;
-    if (this.selected !== null) this.queries.get(this.selected)?.frustum.setHighlighted(false);
-    this.selected = index;
-    if (index !== null) this.queries.get(index)?.frustum.setHighlighted(true);
-    this.core.requestRender();
+    this.select(index);
   }
 
   queryAt(clientX: number, clientY: number): number | null {
-    return this.disposed ? null : this.picker.at(clientX, clientY);
-  }
-
-  screenPositionOf(index: number): { x: number; y: number } | null {
-    const q = this.queries.get(index);
-    return q && !this.disposed ? screenPositionOf(this.core, q.frustum) : null;
-  }
-
-  setMotionOverlay(data: MotionOverlayData | null): void {
-    this.assertLive();
-    this.overlay.set(data);
-    this.core.requestRender();
+    return this.pickAt(clientX, clientY);
   }
 
   setFrustumScale(scale: number): void {
@@ -174,15 +123,11 @@ export class MapScene extends CoreScene {
     this.core.requestRender();
   }
 
-  override resetView(): void {
-    this.autoFrame = true;
-    super.resetView();
+  protected frustumOf(index: number): CameraFrustum | undefined {
+    return this.queries.get(index)?.frustum;
   }
 
-  protected disposeContent(): void {
-    this.picker.dispose();
-    this.overlay.set(null);
-    this.onSelect = null;
+  protected disposeItems(): void {
     for (const i of [...this.queries.keys()]) this.removeQuery(i);
     for (const d of this.database) d.frustum.dispose();
     this.database = [];

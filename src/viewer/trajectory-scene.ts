@@ -24,10 +24,8 @@
 import { BufferGeometry, Line, LineBasicMaterial, Vector3 } from 'three';
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import { CameraFrustum, DEFAULT_FRUSTUM_COLOR, type FrustumImage } from './camera-frustum.ts';
-import { checkFrustumScale, CoreScene, disposeLine } from './core-scene.ts';
-import { FrustumPicker, screenPositionOf } from './frustum-picker.ts';
-import { MotionOverlaySlot, type MotionOverlay, type MotionOverlayData } from './motion-overlay.ts';
-import type { ViewerOptions } from './orbit-viewer.ts';
+import { checkFrustumScale, disposeLine } from './core-scene.ts';
+import { SelectableScene, type SelectableSceneOptions } from './selectable-scene.ts';
 
 export interface TrajectoryFrame {
   /** 0-based frame index; the trajectory line follows increasing index. */
@@ -42,10 +40,7 @@ export interface TrajectoryFrame {
   isKeyframe?: boolean;
 }
 
-export interface TrajectorySceneOptions extends ViewerOptions {
-  frustumScale?: number;
-  onSelect?: (index: number) => void;
-}
+export type TrajectorySceneOptions = SelectableSceneOptions;
 
 export const TRAJECTORY_COLORS = {
   frame: DEFAULT_FRUSTUM_COLOR,
@@ -61,32 +56,12 @@ interface FrameRecord {
   isKeyframe: boolean;
 }
 
-export class TrajectoryScene extends CoreScene {
-  onSelect: ((index: number) => void) | null;
+export class TrajectoryScene extends SelectableScene {
   private readonly frames = new Map<number, FrameRecord>();
   private line: Line<BufferGeometry, LineBasicMaterial> | null = null;
-  private frustumScale: number;
-  private selected: number | null = null;
-  private autoFrame = true;
-  private readonly picker: FrustumPicker;
-  private readonly overlay: MotionOverlaySlot;
 
   constructor(canvas: HTMLCanvasElement, options: TrajectorySceneOptions = {}) {
     super('TrajectoryScene', canvas, options);
-    this.frustumScale = options.frustumScale ?? 0.1;
-    this.onSelect = options.onSelect ?? null;
-    this.core.onUserMove(() => {
-      this.autoFrame = false;
-    });
-    this.picker = new FrustumPicker(this.core, (index) => {
-      this.selectFrame(index);
-      this.onSelect?.(index);
-    });
-    this.overlay = new MotionOverlaySlot(this.core.content);
-  }
-
-  get selectedIndex(): number | null {
-    return this.selected;
   }
 
   get frameCount(): number {
@@ -107,7 +82,7 @@ export class TrajectoryScene extends CoreScene {
         : isKeyframe
           ? TRAJECTORY_COLORS.keyframe
           : TRAJECTORY_COLORS.frame,
-      highlighted: this.selected === frame.index,
+      highlighted: this.selectedIndex === frame.index,
       showAxes: isKeyframe,
     });
     try {
@@ -122,36 +97,15 @@ export class TrajectoryScene extends CoreScene {
     this.picker.add(frustum.pickTarget, frame.index);
     this.core.content.add(frustum.object);
     this.rebuildLine();
-    if (this.autoFrame) this.core.resetView();
-    else this.core.requestRender();
+    this.contentChanged();
   }
 
   selectFrame(index: number | null): void {
-    this.assertLive();
-    if (index === this.selected) return;
-    if (this.selected !== null) this.frames.get(this.selected)?.frustum.setHighlighted(false);
-    this.selected = index;
-    if (index !== null) this.frames.get(index)?.frustum.setHighlighted(true);
-    this.core.requestRender();
+    this.select(index);
   }
 
   frameAt(clientX: number, clientY: number): number | null {
-    return this.disposed ? null : this.picker.at(clientX, clientY);
-  }
-
-  screenPositionOf(index: number): { x: number; y: number } | null {
-    const rec = this.frames.get(index);
-    return rec && !this.disposed ? screenPositionOf(this.core, rec.frustum) : null;
-  }
-
-  get motionOverlay(): MotionOverlay | null {
-    return this.overlay.current;
-  }
-
-  setMotionOverlay(data: MotionOverlayData | null): void {
-    this.assertLive();
-    this.overlay.set(data);
-    this.core.requestRender();
+    return this.pickAt(clientX, clientY);
   }
 
   setFrustumScale(scale: number): void {
@@ -165,24 +119,19 @@ export class TrajectoryScene extends CoreScene {
   clear(): void {
     this.assertLive();
     for (const index of [...this.frames.keys()]) this.removeFrame(index);
-    this.selected = null;
-    this.overlay.set(null);
+    this.select(null);
+    this.setMotionOverlay(null);
     this.rebuildLine();
-    this.autoFrame = true;
-    this.core.resetView();
+    this.resetView();
   }
 
-  override resetView(): void {
-    this.autoFrame = true;
-    super.resetView();
+  protected frustumOf(index: number): CameraFrustum | undefined {
+    return this.frames.get(index)?.frustum;
   }
 
-  protected disposeContent(): void {
-    this.picker.dispose();
+  protected disposeItems(): void {
     for (const index of [...this.frames.keys()]) this.removeFrame(index);
     this.disposeLine();
-    this.overlay.set(null);
-    this.onSelect = null;
   }
 
   private removeFrame(index: number): void {

@@ -93,4 +93,34 @@ describe('MapScene selection and motion overlay in WebGL (SwiftShader)', () => {
     scene.dispose();
     expect(() => scene.selectQuery(0)).toThrow(/MapScene was disposed/);
   });
+
+  it('re-frames on each change until the user drags the view; resetView re-frames again; dispose stops picking', async () => {
+    const selected: number[] = [];
+    const c = mountCanvas(360, 270);
+    const scene = new MapScene(c, { frustumScale: 0.25, onSelect: (i) => selected.push(i) });
+    scene.setDatabase(database);
+    scene.addQuery({ index: 0, camToWorld: queries[0], database: [0] });
+    scene.renderNow();
+    const framedOne = scene.screenPositionOf(0)!;
+    scene.addQuery({ index: 1, camToWorld: pose(6, 3), database: [1] }); // far away: the auto-frame zooms out
+    scene.renderNow();
+    const framedTwo = scene.screenPositionOf(0)!;
+    expect(Math.hypot(framedTwo.x - framedOne.x, framedTwo.y - framedOne.y)).toBeGreaterThan(5);
+    await userEvent.dragAndDrop(c, c, { sourcePosition: { x: 40, y: 40 }, targetPosition: { x: 120, y: 60 } });
+    scene.renderNow();
+    const moved = scene.screenPositionOf(0)!;
+    expect(Math.hypot(moved.x - framedTwo.x, moved.y - framedTwo.y)).toBeGreaterThan(5);
+    scene.addQuery({ index: 2, camToWorld: pose(-6, -3), database: [2] });
+    scene.renderNow();
+    expect(scene.screenPositionOf(0)).toEqual(moved); // the user's view wins
+    scene.resetView();
+    scene.renderNow();
+    const reframed = scene.screenPositionOf(0)!;
+    expect(Math.hypot(reframed.x - moved.x, reframed.y - moved.y)).toBeGreaterThan(5);
+    scene.dispose();
+    expect(scene.screenPositionOf(0)).toBeNull();
+    expect(scene.queryAt(reframed.x, reframed.y)).toBeNull();
+    await userEvent.click(c, { position: reframed });
+    expect(selected).toEqual([]);
+  });
 });
