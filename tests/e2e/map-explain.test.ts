@@ -12,10 +12,8 @@ import { readFile } from 'node:fs/promises';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { maxAbsDiff, type Mat4Rows } from '../../src/geometry/mat4.ts';
 import { explainMotionAverage, type MotionExplanation } from '../../src/geometry/motion-diagnostics.ts';
-import { smallModelDir } from '../support/paths.ts';
-import { runCli } from '../support/run-cli.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { openMapWithGoldenModel, tumMapFolders, type MapFolders } from './support/map-folders.ts';
+import { openMapWithGoldenModel, tumMapFolders, vislocOnFolders, type MapFolders } from './support/map-folders.ts';
 import { colourCentroid, highlightCentroid } from './support/pixels.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
@@ -102,30 +100,10 @@ async function expectShownEquals(queryName: string): Promise<void> {
 beforeAll(async () => {
   folders = tumMapFolders('r3-map-explain-', [0, 2, 4, 6, 8, 10, 12, 14], [3, 9, 13]);
   ({ dbDir, queryFiles } = folders);
-  const qDir = folders.qDir;
-  const [built, r] = await Promise.all([
+  [app, cli] = await Promise.all([
     buildAndServe(),
-    runCli(
-      'visloc',
-      '--db',
-      dbDir,
-      '--queries',
-      qDir,
-      '--model',
-      smallModelDir,
-      '--res',
-      '224',
-      '--retrieve',
-      String(K),
-      '--robust',
-      '--runtime',
-      'web',
-      '--json',
-    ),
+    vislocOnFolders<typeof cli>(folders, { retrieve: K, robust: true }),
   ]);
-  app = built;
-  expect(r.status, r.stderr).toBe(0);
-  cli = JSON.parse(r.stdout) as typeof cli;
   session = await launch({ viewport: { width: 1360, height: 1000 } });
   await openMapWithGoldenModel(page(), app.url);
 }, 300_000);

@@ -12,10 +12,9 @@ import { join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { readPosesJson } from '../../src/geometry/formats/poses-json.ts';
 import { maxAbsDiff, type Mat4Rows } from '../../src/geometry/mat4.ts';
-import { dataDir, smallModelDir } from '../support/paths.ts';
-import { runCli } from '../support/run-cli.ts';
+import { dataDir } from '../support/paths.ts';
 import { buildAndServe, foreignRequests, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { openMapWithGoldenModel, tumMapFolders, type MapFolders } from './support/map-folders.ts';
+import { openMapWithGoldenModel, tumMapFolders, vislocOnFolders, type MapFolders } from './support/map-folders.ts';
 
 const TUM = join(dataDir, 'tum_fr3_long_office');
 let app: BuiltApp;
@@ -31,29 +30,7 @@ const status = async (): Promise<string> => (await page().getByTestId('map-statu
 beforeAll(async () => {
   folders = tumMapFolders('r3-map-e2e-', [0, 2, 4, 6, 8, 10, 12, 14], [3, 9, 13]);
   ({ dbDir, queryFiles } = folders);
-  const qDir = folders.qDir;
-  const [built, r] = await Promise.all([
-    buildAndServe(),
-    runCli(
-      'visloc',
-      '--db',
-      dbDir,
-      '--queries',
-      qDir,
-      '--model',
-      smallModelDir,
-      '--res',
-      '224',
-      '--retrieve',
-      '2',
-      '--runtime',
-      'web',
-      '--json',
-    ),
-  ]);
-  app = built;
-  expect(r.status, r.stderr).toBe(0);
-  cli = JSON.parse(r.stdout) as typeof cli;
+  [app, cli] = await Promise.all([buildAndServe(), vislocOnFolders<typeof cli>(folders, { retrieve: 2 })]);
   session = await launch({ viewport: { width: 1360, height: 1000 } });
   await openMapWithGoldenModel(page(), app.url);
 }, 300_000);

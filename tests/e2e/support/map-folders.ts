@@ -1,14 +1,16 @@
 /**
  * The map-mode e2e tests' inputs from the shared TUM set: a poses-JSON database folder and query photos in a temp
- * folder (removed by `remove()`), and the built app opened on the map tab with the small golden checkpoint at 224.
+ * folder (removed by `remove()`), the built app opened on the map tab with the small golden checkpoint at 224, and
+ * `reloc3r visloc` on the same folders with the same model, resolution and runtime (the app's reference).
  */
 import { copyFileSync, mkdirSync, mkdtempSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import type { Page } from 'playwright-core';
 import { writePosesJson } from '../../../src/geometry/formats/poses-json.ts';
-import { dataDir } from '../../support/paths.ts';
+import { dataDir, smallModelDir } from '../../support/paths.ts';
 import { camToWorldOf, loadGt } from '../../support/real-gt.ts';
+import { runCli } from '../../support/run-cli.ts';
 import { goldenCheckpoint } from './fixtures.ts';
 
 const TUM = join(dataDir, 'tum_fr3_long_office');
@@ -78,4 +80,33 @@ export async function openMapWithGoldenModel(page: Page, appUrl: string): Promis
     { timeout: 90_000 },
   );
   await page.getByRole('radio', { name: '224', exact: true }).check();
+}
+
+/**
+ * `reloc3r visloc --json` on the folders: small golden checkpoint, 224, onnxruntime-web WASM in Node (the app's
+ * kernels), top `retrieve` by built-in retrieval; its JSON document, parsed. Throws with the CLI's stderr on failure.
+ */
+export async function vislocOnFolders<T>(
+  folders: MapFolders,
+  options: { retrieve: number; robust?: boolean },
+): Promise<T> {
+  const r = await runCli(
+    'visloc',
+    '--db',
+    folders.dbDir,
+    '--queries',
+    folders.qDir,
+    '--model',
+    smallModelDir,
+    '--res',
+    '224',
+    '--retrieve',
+    String(options.retrieve),
+    ...(options.robust ? ['--robust'] : []),
+    '--runtime',
+    'web',
+    '--json',
+  );
+  if (r.status !== 0) throw new Error(`reloc3r visloc exited with ${r.status}: ${r.stderr}`);
+  return JSON.parse(r.stdout) as T;
 }
