@@ -3,7 +3,7 @@
  * (r, c) of photo 1 shows the map whose argmax cell equals the argmax of the head-mean row computed here from the
  * CLI's `reloc3r explain --attention` .npy files (onnxruntime-node, an independent runtime) for the same photos and
  * resolution; the reverse direction (photo 2 queries, q2) too; arrow keys move the query by one patch; soloing a
- * head by keyboard; no console errors. Writes docs/screenshots/attention-probe.png for the README.
+ * head by keyboard; no console errors. Takes the README's attention-probe screenshot (support/screenshots.ts).
  */
 import { execFile } from 'node:child_process';
 import { mkdtemp, rm } from 'node:fs/promises';

@@ -4,7 +4,7 @@
  * computed here from the shown T_1from2 (independent maths in this file), the depth slider moves the 3D point
  * along the back-projected ray with its image staying on the line, the head toggle switches to inv(T_2from1),
  * the GT errors equal the CLI's `reloc3r explain --gt`, keyboard (arrows) and touch pointer events move the
- * probe, no console errors. Writes the README screenshots of each view to docs/screenshots/.
+ * probe, no console errors. Takes the README screenshots of each view (support/screenshots.ts).
  */
 import { execFile } from 'node:child_process';
 import { join } from 'node:path';
@@ -13,6 +13,7 @@ import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { repoRoot, smallModelDir } from '../support/paths.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
 import { goldenCheckpoint } from './support/fixtures.ts';
+import { saveScreenshot } from './support/screenshots.ts';
 
 interface ExplainShown {
   probe: {
@@ -158,9 +159,7 @@ describe('Explain on the example pair', () => {
       expect(onBorder).toBeLessThan(1e-6);
     }
     expect(s.probe!.gtSegment).not.toBeNull();
-    await page()
-      .getByTestId('explain-image-1')
-      .screenshot({ path: join(repoRoot, 'docs/screenshots/explain-image-1.png') });
+    await saveScreenshot(page().getByTestId('explain-image-1'), 'explain-image-1');
   });
 
   it('the depth slider moves the 3D point along the ray and its image along the line (keyboard on the slider)', async () => {
@@ -184,7 +183,7 @@ describe('Explain on the example pair', () => {
     // The 3D view redrew (the point moved).
     const img1 = await shot();
     expect(img1.equals(img0)).toBe(false);
-    await p.getByTestId('explain-scene').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-3d.png') });
+    await saveScreenshot(p.getByTestId('explain-scene'), 'explain-3d');
   });
 
   it('GT errors shown equal the CLI explain --gt errors', async () => {
@@ -248,11 +247,11 @@ describe('Explain on the example pair', () => {
     await p.getByTestId('perturb-slider').focus();
     for (let k = 0; k < 20; k++) await p.keyboard.press('ArrowRight');
     expect(await angle()).not.toBe(a0);
-    await p.getByTestId('stepper').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-stepper.png') });
+    await saveScreenshot(p.getByTestId('stepper'), 'explain-stepper');
     await p.getByRole('radio', { name: /three\.js \(x right, y up/ }).check();
     expect(await p.getByTestId('conventions').textContent()).toContain('three.js camera axes');
-    await p.getByTestId('conventions').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-conventions.png') });
-    await p.getByTestId('gt-card').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-ground-truth.png') });
+    await saveScreenshot(p.getByTestId('conventions'), 'explain-conventions');
+    await saveScreenshot(p.getByTestId('gt-card'), 'explain-ground-truth');
     expect(session.consoleErrors).toEqual([]);
   });
 });

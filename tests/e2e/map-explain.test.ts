@@ -6,7 +6,7 @@
  * export (its database poses and each query's raw heads and inliers), and the centre equals it on
  * `reloc3r visloc --runtime web --json` (the app's onnxruntime-web WASM kernels: 1e-6, as in map-mode.test.ts); the arrow keys select the next
  * query, a click on a query's frustum selects it, the size slider and the rays toggle only re-render; no console
- * errors. Writes docs/screenshots/map-explainer.png.
+ * errors. Takes the README's map-explainer screenshot (support/screenshots.ts).
  */
 import { readFile } from 'node:fs/promises';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
