@@ -4,7 +4,8 @@
  * the file instead of copying it into its heap (full-size fp32: 1.8 GB peak vs 2.5-3.2 GB read by byte ranges). A
  * hard link needs the same filesystem, so the folder goes where the weights' filesystem is. No symlink: ORT (1.31)
  * resolves links and refuses external data outside the graph's folder. The folder is removed as soon as the
- * session exists (the mapping outlives the link), and also when creation fails.
+ * session exists (the mapping outlives the link), and also when creation fails. A killed process cannot do that,
+ * so the folder's name carries its pid and the next process to use a parent folder removes those of dead pids.
  */
 import * as fsp from 'node:fs/promises';
 import { tmpdir } from 'node:os';
@@ -35,18 +36,61 @@ async function sameDevice(a: string, b: string): Promise<boolean> {
   }
 }
 
+const FOLDER_PREFIX = 'reloc3r-graph-';
+/** `[.]reloc3r-graph-<pid>-<mkdtemp suffix>` */
+const FOLDER_NAME = /^\.?reloc3r-graph-(\d+)-[^/]+$/;
+
+function isAlive(pid: number): boolean {
+  try {
+    process.kill(pid, 0);
+    return true;
+  } catch (e) {
+    // EPERM: the process exists but belongs to someone else.
+    return (e as NodeJS.ErrnoException).code === 'EPERM';
+  }
+}
+
+const swept = new Set<string>();
+
+/** Removes the graph folders in `parent` left by processes that no longer exist (once per parent and process). */
+async function removeStaleGraphFolders(parent: string): Promise<void> {
+  if (swept.has(parent)) return;
+  swept.add(parent);
+  let names: string[];
+  try {
+    names = await fsp.readdir(parent);
+  } catch {
+    return;
+  }
+  const stale = names.filter((name) => {
+    const pid = Number(FOLDER_NAME.exec(name)?.[1]);
+    return Number.isSafeInteger(pid) && pid > 0 && pid !== process.pid && !isAlive(pid);
+  });
+  for (const name of stale) {
+    try {
+      await fsp.rm(join(parent, name), { recursive: true, force: true });
+    } catch {
+      // Another user's folder that we may not remove: left to them.
+    }
+  }
+}
+
+async function mkdtempSwept(parent: string, prefix: string): Promise<string> {
+  await removeStaleGraphFolders(parent);
+  return fsp.mkdtemp(join(parent, `${prefix}${process.pid}-`));
+}
+
 async function makeTempDir(weightsPath: string, tmpParent: string | undefined): Promise<string> {
-  const prefix = 'reloc3r-graph-';
   const parent = tmpParent ?? tmpdir();
   if (!tmpParent && !(await sameDevice(parent, weightsPath))) {
     try {
-      return await fsp.mkdtemp(join(dirname(weightsPath), `.${prefix}`));
+      return await mkdtempSwept(dirname(weightsPath), `.${FOLDER_PREFIX}`);
     } catch {
       // A read-only folder: the system temp folder, where the link fails and the caller reads byte ranges.
     }
   }
   try {
-    return await fsp.mkdtemp(join(parent, prefix));
+    return await mkdtempSwept(parent, FOLDER_PREFIX);
   } catch (e) {
     throw new LinkUnavailableError(`cannot make a temp folder for the graph: ${(e as Error).message}`);
   }

@@ -1,7 +1,11 @@
-/** linkedWeightsRuntime: what the session sees beside its graph, and temp folders removed even when creation fails. */
-import { mkdtemp, readdir, readFile, rm, stat, writeFile } from 'node:fs/promises';
+/**
+ * linkedWeightsRuntime: what the session sees beside its graph, temp folders removed even when creation fails, and
+ * the folders a killed process left removed by the next one.
+ */
+import { spawnSync } from 'node:child_process';
+import { mkdir, mkdtemp, readdir, readFile, rm, stat, writeFile } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
-import { join } from 'node:path';
+import { basename, dirname, join } from 'node:path';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { LinkUnavailableError, linkedWeightsRuntime } from '../../../src/model/runtime/linked-weights-node.ts';
 import { ortNodeRuntime } from '../../../src/model/runtime/ort-node.ts';
@@ -41,6 +45,38 @@ describe('linkedWeightsRuntime', () => {
     expect(seen).toEqual([{ graph: [9, 8], nlink: 2, ino: true, entries: ['graph.onnx', 'model.safetensors'] }]);
     expect(await readdir(tmpParent)).toEqual([]);
     expect((await stat(weights)).nlink).toBe(1);
+  });
+
+  it("removes the graph folders of dead processes at the next session, keeping live processes' and others", async () => {
+    const tmpParent = await mkdtemp(join(scratch, 'p-'));
+    const child = spawnSync(process.execPath, ['-e', '']);
+    const dead = child.pid!;
+    expect(() => process.kill(dead, 0)).toThrow(); // the child has exited and been reaped
+    const kept = [
+      `reloc3r-graph-${process.pid}-mine01`, // this process, another session being created
+      `reloc3r-graph-${process.ppid}-alive1`, // a live process
+      'reloc3r-graph-abc123', // no pid in the name
+      `other-${dead}-x`,
+    ];
+    const stale = [`reloc3r-graph-${dead}-kill01`, `.reloc3r-graph-${dead}-kill02`];
+    for (const name of [...kept, ...stale]) {
+      await mkdir(join(tmpParent, name));
+      await writeFile(join(tmpParent, name, 'model.safetensors'), new Uint8Array([1]));
+    }
+    const graphFolders: string[] = [];
+    const base: PathLoadingRuntime = {
+      ...ortNodeRuntime,
+      async createSessionFromPath(path) {
+        graphFolders.push(basename(dirname(path)));
+        expect((await readdir(tmpParent)).filter((n) => stale.includes(n))).toEqual([]);
+        return {} as InferenceSession;
+      },
+    };
+    const rt = linkedWeightsRuntime(base, { tmpParent });
+    await rt.createSession(new Uint8Array([1]), [{ path: 'model.safetensors', data: weights }], cpu);
+    expect(graphFolders).toHaveLength(1);
+    expect(graphFolders[0]).toMatch(new RegExp(`^reloc3r-graph-${process.pid}-\\w{6}$`));
+    expect((await readdir(tmpParent)).sort()).toEqual([...kept].sort());
   });
 
   it('removes the temp folder when ORT rejects the graph', async () => {
