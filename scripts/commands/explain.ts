@@ -9,12 +9,13 @@ import {
 import { pairGroundTruthFromFiles, type TextFile } from '../../src/geometry/formats/pair-poses.ts';
 import { decodeImageBytes } from '../../src/image/decode-node.ts';
 import { intrinsicsFromExif, readExifCameraTags } from '../../src/image/exif-camera.ts';
-import { preprocessImage, type PreprocessMode } from '../../src/image/preprocess.ts';
+import { preprocessImage } from '../../src/image/preprocess.ts';
 import { loadModelNode } from '../../src/model/load-model-node.ts';
 import { explainPair, type ExplainReport } from '../../src/pipeline/explain.ts';
 import { estimateRelativePose } from '../../src/pipeline/relative-pose.ts';
 import { resolveCheckpointNode } from '../../src/weights/checkpoint-source-node.ts';
 import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
+import { helpRow, MODEL_HELP, MODEL_OPTION, parseRes, requireModel, RES_HELP, RES_OPTION } from '../cli-options.ts';
 import { parseProbeBlocks, writeCrossAttentionFiles } from '../explain/cross-attention-files.ts';
 import { progressPrinter } from '../progress.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
@@ -25,8 +26,8 @@ const usage = `reloc3r explain IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--
 Everything the app's Explain view shows for a pair, from one network run: the 9D -> rotation steps of both
 heads, the intrinsics, the fundamental matrix and epipoles, and with --gt the errors against a known pose.
 
-  --model       as for reloc3r pose (a model.safetensors, a folder, a URL, Reloc3r-224 / Reloc3r-512)
-  --res         preprocessing: 512 (default) or 224
+${helpRow('--model', 14, MODEL_HELP)}
+${helpRow('--res', 14, RES_HELP)}
   --intrinsics  fx,fy,cx,cy for both photos, in ORIGINAL photo pixels (pixel centres at integers: the centre
                 of a W x H photo is ((W-1)/2, (H-1)/2)). Default: each photo's EXIF (FocalLengthIn35mmFilm,
                 or FocalLength with the focal-plane resolution), else --fov
@@ -47,11 +48,6 @@ heads, the intrinsics, the fundamental matrix and epipoles, and with --gt the er
                  epipole1, epipole2 {pixel, homogeneous, inFront},
                  gt {F_2from1, rotationErrorDeg, translationErrorDeg} with --gt,
                  attention {dir, files, blocks, heads, shapeQ1, shapeQ2} with --attention}`;
-
-function parseRes(value: string): PreprocessMode {
-  if (value === '224' || value === '512') return Number(value) as PreprocessMode;
-  throw new CliError(`--res must be 224 or 512, got '${value}'`, 2);
-}
 
 function readGtFiles(path: string): TextFile[] {
   let st;
@@ -106,8 +102,8 @@ export const command: CliCommand = {
     const { values, positionals } = parseCommandArgs('explain', argv, {
       allowPositionals: true,
       options: {
-        model: { type: 'string' },
-        res: { type: 'string', default: '512' },
+        ...MODEL_OPTION,
+        ...RES_OPTION,
         intrinsics: { type: 'string' },
         fov: { type: 'string' },
         gt: { type: 'string' },
@@ -117,7 +113,7 @@ export const command: CliCommand = {
       },
     });
     if (positionals.length !== 2) throw new CliError('expected two images: reloc3r explain IMG1 IMG2 --model PATH', 2);
-    if (!values.model) throw new CliError('--model is required (a model.safetensors path, a URL, or Reloc3r-512)', 2);
+    const model = requireModel(values.model);
     if (values.intrinsics !== undefined && values.fov !== undefined)
       throw new CliError('give --intrinsics or --fov, not both', 2);
     const resolution = parseRes(values.res);
@@ -152,7 +148,7 @@ export const command: CliCommand = {
     const gt = gtFiles ? pairGroundTruthFromFiles(gtFiles, [positionals[0], positionals[1]]) : undefined;
     if (gt) log(`ground truth: ${gt.sourceDetail}`);
 
-    const resolved = await resolveCheckpointNode(values.model, { onProgress: progressPrinter() });
+    const resolved = await resolveCheckpointNode(model, { onProgress: progressPrinter() });
     if (resolved.notice) log(resolved.notice);
     const loaded = await loadModelNode(resolved, {});
     try {

@@ -3,8 +3,10 @@ import { mkdtempSync, readFileSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
 import { beforeAll, describe, expect, it } from 'vitest';
+import { helpRow, MODEL_HELP, RES_HELP } from '../../../scripts/cli-options.ts';
 import { readNpy } from '../../support/npy.ts';
 import { smallModelDir } from '../../support/paths.ts';
+import { expectOneLineError, runCli } from '../../support/run-cli.ts';
 
 const img = (name: string) => join(smallModelDir, 'images', name);
 const render = JSON.parse(readFileSync(img('render_gt.json'), 'utf8')) as Record<string, number[][]>;
@@ -152,5 +154,23 @@ describe('reloc3r explain (small golden model, 224)', () => {
     expect(bad.stderr).toMatch(/--intrinsics: expected 4 numbers/);
     const gt = explain(img('view1.png'), img('view2.png'), '--model', smallModelDir, '--gt', '/nonexistent/x.json');
     expect(gt.stderr).toMatch(/--gt: no such file/);
+  });
+});
+
+describe('reloc3r explain: --model and --res are the shared options (scripts/cli-options.ts)', () => {
+  it('help shows the shared --model and --res text', async () => {
+    const r = await runCli('explain', '--help');
+    expect(r.status).toBe(0);
+    expect(r.stdout).toContain(helpRow('--model', 14, MODEL_HELP));
+    expect(r.stdout).toContain(helpRow('--res', 14, RES_HELP));
+  });
+
+  it('a missing --model and a bad --res end in the shared one-line messages', async () => {
+    const images = [img('view1.png'), img('view2.png')];
+    expectOneLineError(await runCli('explain', ...images), /^reloc3r explain: --model is required \(/);
+    expectOneLineError(
+      await runCli('explain', ...images, '--model', smallModelDir, '--res', '300'),
+      /^reloc3r explain: --res must be 224 or 512, got '300'$/,
+    );
   });
 });
