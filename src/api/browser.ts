@@ -10,7 +10,7 @@ import type { BrowserImageInput } from './browser-input.ts';
 import { WorkerChannel } from './browser-channel.ts';
 import { Reloc3rError, toReloc3rError } from './errors.ts';
 import { errorMessage } from '../common/error-message.ts';
-import { checkDevice, checkDtype, checkResolution, checkThreads, headsResult, throwIfAborted } from './options.ts';
+import { checkLive, checkLoadOptions, checkResolution, relativePoseResult, throwIfAborted } from './options.ts';
 import type {
   Device,
   LoadOptionsBase,
@@ -136,9 +136,7 @@ export class Reloc3r {
    * @throws {@link Reloc3rError} `invalid-argument`, `model-load`, `download`, `aborted`, `worker`.
    */
   static async load(model: BrowserModelSpec, options: BrowserLoadOptions = {}): Promise<Reloc3r> {
-    const device = checkDevice(options.device, ['auto', 'webgpu', 'wasm']);
-    const dtype = checkDtype(options.dtype);
-    const threads = checkThreads(options.threads);
+    const { device, dtype, threads } = checkLoadOptions(options, ['auto', 'webgpu', 'wasm']);
     const source = sourceSpec(model, options);
     throwIfAborted(options.signal);
     const channel = new WorkerChannel(options.createWorker ?? defaultWorker);
@@ -177,10 +175,6 @@ export class Reloc3r {
     }
   }
 
-  private checkLive(): void {
-    if (this.disposed) throw new Reloc3rError('disposed', 'this Reloc3r model was disposed');
-  }
-
   /**
    * The relative pose of camera 2 with respect to camera 1 from two images (decoded and preprocessed in the
    * worker exactly like the reference).
@@ -192,7 +186,7 @@ export class Reloc3r {
     image2: BrowserImageInput,
     options: RelativePoseOptions = {},
   ): Promise<RelativePoseResult> {
-    this.checkLive();
+    checkLive(this.disposed);
     const resolution = checkResolution(options.resolution, this.info.trainedResolution);
     throwIfAborted(options.signal);
     const first = await imagePayload(image1, 'image 1').catch((e: unknown) => {
@@ -223,21 +217,17 @@ export class Reloc3r {
       for (const preview of result.previews) preview.close();
       const r = result.result;
       const t = r.timingsMs;
-      return {
-        ...headsResult(r.T_1from2, r.T_2from1),
-        inputShape1: r.inputShape1,
-        inputShape2: r.inputShape2,
-        resolution,
-        device: r.backend,
-        dtype: r.dtype,
-        timingsMs: {
+      return relativePoseResult(
+        r,
+        { resolution, device: r.backend, dtype: r.dtype },
+        {
           prepare: t.decodeImages + t.preprocess,
           encode1: t.encode1,
           encode2: t.encode2,
           decode: t.decode,
           total: performance.now() - t0,
         },
-      };
+      );
     } finally {
       unlisten();
     }
@@ -254,7 +244,7 @@ export class Reloc3r {
     frames: readonly BrowserImageInput[],
     options: LocalizeCallOptions = {},
   ): AsyncGenerator<FrameLocalization, void, void> {
-    this.checkLive();
+    checkLive(this.disposed);
     if (!Array.isArray(frames)) throw new Reloc3rError('invalid-argument', 'frames must be an array of images');
     const resolution = checkResolution(options.resolution, this.info.trainedResolution);
     throwIfAborted(options.signal);

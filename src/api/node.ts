@@ -15,7 +15,7 @@ import { estimateRelativePose } from '../pipeline/relative-pose.ts';
 import { localizeSequence } from '../pipeline/localize.ts';
 import type { FrameLocalization } from '../pipeline/localized-frame.ts';
 import { Reloc3rError, toReloc3rError } from './errors.ts';
-import { checkDevice, checkDtype, checkResolution, checkThreads, headsResult, throwIfAborted } from './options.ts';
+import { checkLive, checkLoadOptions, checkResolution, relativePoseResult, throwIfAborted } from './options.ts';
 import type { Fp16Progress } from '../checkpoint/convert-fp16.ts';
 import type { Q8Progress } from '../checkpoint/convert-q8.ts';
 import type {
@@ -151,9 +151,7 @@ export class Reloc3r {
    * @throws {@link Reloc3rError} `invalid-argument`, `model-load`, `download`, `aborted`.
    */
   static async load(model: NodeModelSpec, options: NodeLoadOptions = {}): Promise<Reloc3r> {
-    const device = checkDevice(options.device);
-    const dtype = checkDtype(options.dtype);
-    const threads = checkThreads(options.threads);
+    const { device, dtype, threads } = checkLoadOptions(options);
     if (!(typeof model === 'string' || model instanceof URL) || String(model).length === 0)
       throw new Reloc3rError(
         'invalid-argument',
@@ -236,10 +234,6 @@ export class Reloc3r {
     }
   }
 
-  private checkLive(): void {
-    if (this.disposed) throw new Reloc3rError('disposed', 'this Reloc3r model was disposed');
-  }
-
   /**
    * The relative pose of camera 2 with respect to camera 1 from two images.
    * @throws {@link Reloc3rError} an image code (with `imageIndex`), `invalid-argument`, `inference`, `aborted`,
@@ -250,7 +244,7 @@ export class Reloc3r {
     image2: NodeImageInput,
     options: RelativePoseOptions = {},
   ): Promise<RelativePoseResult> {
-    this.checkLive();
+    checkLive(this.disposed);
     const resolution = checkResolution(options.resolution, this.info.trainedResolution);
     const t0 = performance.now();
     const pre: PreprocessedImage[] = [];
@@ -265,15 +259,11 @@ export class Reloc3r {
     try {
       throwIfAborted(options.signal);
       const r = await estimateRelativePose(this.model, pre[0], pre[1], () => throwIfAborted(options.signal));
-      return {
-        ...headsResult(r.T_1from2, r.T_2from1),
-        inputShape1: r.inputShape1,
-        inputShape2: r.inputShape2,
-        resolution,
-        device: this.info.device,
-        dtype: this.info.dtype,
-        timingsMs: { prepare: t1 - t0, ...r.timingsMs, total: performance.now() - t0 },
-      };
+      return relativePoseResult(
+        r,
+        { resolution, device: this.info.device, dtype: this.info.dtype },
+        { prepare: t1 - t0, ...r.timingsMs, total: performance.now() - t0 },
+      );
     } catch (e) {
       throw toReloc3rError(e, this.disposed ? 'disposed' : 'inference');
     }
@@ -290,7 +280,7 @@ export class Reloc3r {
     frames: readonly NodeImageInput[],
     options: LocalizeCallOptions = {},
   ): AsyncGenerator<NodeFrameLocalization, void, void> {
-    this.checkLive();
+    checkLive(this.disposed);
     if (!Array.isArray(frames))
       throw new Reloc3rError('invalid-argument', 'frames must be an array of images (paths, Buffers or pixels)');
     const resolution = checkResolution(options.resolution, this.info.trainedResolution);

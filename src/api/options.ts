@@ -1,8 +1,7 @@
 /** Checks of the public API's arguments, shared by both sides: a bad one is an `invalid-argument` error at once. */
 import { headDisagreementDeg } from '../geometry/pose-summary.ts';
-import type { Mat4Rows } from '../geometry/mat4.ts';
 import { Reloc3rError } from './errors.ts';
-import type { Device, Dtype, RelativePoseResult, Resolution } from './types.ts';
+import type { Device, Dtype, LoadOptionsBase, ModelInfo, RelativePoseResult, Resolution } from './types.ts';
 
 const DEVICES: readonly Device[] = ['auto', 'webgpu', 'wasm', 'cpu'];
 
@@ -27,6 +26,23 @@ export function checkThreads(threads: unknown): number | undefined {
   throw new Reloc3rError('invalid-argument', `threads must be a positive integer, got ${JSON.stringify(threads)}`);
 }
 
+/** device, dtype and threads of `load`'s options, checked (the defaults filled in). */
+export function checkLoadOptions(
+  options: Pick<LoadOptionsBase, 'device' | 'dtype' | 'threads'>,
+  allowedDevices: readonly Device[] = DEVICES,
+): { device: Device; dtype: Dtype; threads: number | undefined } {
+  return {
+    device: checkDevice(options.device, allowedDevices),
+    dtype: checkDtype(options.dtype),
+    threads: checkThreads(options.threads),
+  };
+}
+
+/** Throws `disposed` for a call on a disposed model. */
+export function checkLive(disposed: boolean): void {
+  if (disposed) throw new Reloc3rError('disposed', 'this Reloc3r model was disposed');
+}
+
 export function checkResolution(resolution: unknown, fallback: Resolution | null): Resolution {
   if (resolution === undefined) return fallback ?? 512;
   if (resolution === 224 || resolution === 512) return resolution;
@@ -38,10 +54,25 @@ export function throwIfAborted(signal: AbortSignal | undefined): void {
   if (signal?.aborted) throw new Reloc3rError('aborted', 'the operation was aborted', { cause: signal.reason });
 }
 
-/** Both heads plus their disagreement, as the result carries them. */
-export function headsResult(
-  T_1from2: Mat4Rows,
-  T_2from1: Mat4Rows,
-): Pick<RelativePoseResult, 'T_1from2' | 'T_2from1' | 'headDisagreementDeg'> {
-  return { T_1from2, T_2from1, headDisagreementDeg: headDisagreementDeg(T_1from2, T_2from1) };
+/** What a pipeline or worker pair result gives, for relativePoseResult. */
+export type PairHeads = Pick<RelativePoseResult, 'T_1from2' | 'T_2from1' | 'inputShape1' | 'inputShape2'>;
+
+/** relativePose's result: both heads plus their disagreement, shapes, and what ran it. */
+export function relativePoseResult(
+  heads: PairHeads,
+  ran: { resolution: Resolution; device: ModelInfo['device']; dtype: Dtype },
+  timingsMs: RelativePoseResult['timingsMs'],
+): RelativePoseResult {
+  const { T_1from2, T_2from1, inputShape1, inputShape2 } = heads;
+  return {
+    T_1from2,
+    T_2from1,
+    headDisagreementDeg: headDisagreementDeg(T_1from2, T_2from1),
+    inputShape1,
+    inputShape2,
+    resolution: ran.resolution,
+    device: ran.device,
+    dtype: ran.dtype,
+    timingsMs,
+  };
 }
