@@ -12,6 +12,15 @@ import { ImageInspectError, type InferenceClient } from '../../src/worker/client
 import type { WorkerEvent } from '../../src/worker/protocol.ts';
 import type { FolderFiles } from './folder-files.ts';
 import { initialMapState, parseTop, type MapModeState, type MapQueryItem } from './state.ts';
+import {
+  advancedRun,
+  cancelledRun,
+  missingModel,
+  OwnRequests,
+  progressedRun,
+  queuedRun,
+  startedRun,
+} from '../shell/mode-run.ts';
 
 export interface MapActions {
   openDatabase(folder: Promise<FolderFiles> | FolderFiles): void;
@@ -61,7 +70,7 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
   let dbFiles: File[] = [];
   let queryFiles: File[] = [];
   let previews: (ImageBitmap | null)[] = [];
-  const ownIds = new Set<number>();
+  const own = new OwnRequests();
 
   const actions: MapActions = {
     openDatabase(folderArg) {
@@ -167,8 +176,8 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
       if (s.run || s.loading) return;
       if (!s.database) return deps.message('error', TOPIC_MAP_RUN, 'Open a posed database folder first.');
       if (s.queries.length === 0) return deps.message('error', TOPIC_MAP_RUN, 'Add query photos first.');
-      if (!app.model.loaded && !app.model.loading)
-        return deps.message('error', TOPIC_MAP_RUN, 'Load a model first (Model, above).');
+      const noModel = missingModel(app);
+      if (noModel) return deps.message('error', TOPIC_MAP_RUN, noModel);
       let retrieval: { kind: 'tokens'; top: number } | { kind: 'all' } = { kind: 'all' };
       if (s.retrieval === 'tokens') {
         const k = parseTop(s.top, s.database.images.length);
@@ -187,15 +196,9 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
         robust: s.robust,
         resolution: app.settings.resolution,
       });
-      ownIds.add(requestId);
+      own.add(requestId);
       set({
-        run: {
-          requestId,
-          status: 'queued',
-          stageText: app.model.loading ? 'Waiting for the model to load…' : 'Starting…',
-          done: 0,
-          total: s.queries.length,
-        },
+        run: startedRun(requestId, s.queries.length, app),
         results: new Array(s.queries.length).fill(null),
         resultsFor: { database, queries: s.queries },
         outcome: null,
@@ -203,37 +206,32 @@ export function createMapMode(deps: MapModeDeps): MapModeController {
       });
     },
     cancel() {
-      const run = store.get().run;
-      if (!run || run.status === 'cancelling') return;
-      deps.client.cancel(run.requestId);
-      set({ run: { ...run, status: 'cancelling', stageText: 'Cancelling…' } });
+      const run = cancelledRun(store.get().run, (id) => deps.client.cancel(id));
+      if (run) set({ run });
     },
   };
 
   function handleEvent(ev: WorkerEvent): boolean {
-    if (!('requestId' in ev) || ev.requestId === null || !ownIds.has(ev.requestId)) return false;
+    const requestId = own.requestOf(ev);
+    if (requestId === null) return false;
     const run = store.get().run;
-    if (!run || ev.requestId !== run.requestId) return true;
+    if (!run || requestId !== run.requestId) return true;
     const end = (
       status: 'done' | 'cancelled' | 'failed',
       summary = null as Extract<WorkerEvent, { type: 'visloc-done' }>['summary'] | null,
     ) => set({ run: null, outcome: { status, summary } });
     switch (ev.type) {
       case 'queued':
-        set({ run: { ...run, stageText: 'Queued behind another job…' } });
+        set({ run: queuedRun(run, deps.app.get()) });
         return true;
       case 'progress':
-        if (run.status !== 'cancelling') set({ run: { ...run, status: 'running', stageText: ev.message } });
+        set({ run: progressedRun(run, ev.message) });
         return true;
       case 'visloc-query': {
         const results = [...store.get().results];
         results[ev.result.index] = ev.result;
-        const stageText =
-          run.status === 'cancelling' ? 'Cancelling…' : `Localized ${ev.result.name} (${ev.done} of ${ev.total})`;
-        set({
-          results,
-          run: { ...run, status: run.status === 'cancelling' ? 'cancelling' : 'running', stageText, done: ev.done },
-        });
+        const text = `Localized ${ev.result.name} (${ev.done} of ${ev.total})`;
+        set({ results, run: advancedRun(run, text, { done: ev.done }) });
         return true;
       }
       case 'visloc-done': {

@@ -2,6 +2,7 @@
 import type { PosedDatabaseFormat } from '../../src/database/posed-database.ts';
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
 import type { LocalizedQueryData, VislocSummary } from '../../src/worker/protocol.ts';
+import type { ModeRun } from '../shell/mode-run.ts';
 
 export interface MapDatabase {
   name: string;
@@ -18,13 +19,7 @@ export interface MapQueryItem {
   height: number;
 }
 
-export interface MapRun {
-  requestId: number;
-  status: 'queued' | 'running' | 'cancelling';
-  stageText: string;
-  done: number;
-  total: number;
-}
+export type MapRun = ModeRun;
 
 export interface MapModeState {
   database: MapDatabase | null;

@@ -25,6 +25,15 @@ import {
   type VideoModeState,
 } from './state.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
+import {
+  advancedRun,
+  cancelledRun,
+  missingModel,
+  OwnRequests,
+  progressedRun,
+  queuedRun,
+  startedRun,
+} from '../shell/mode-run.ts';
 
 export interface VideoActions {
   openFiles(files: File[]): void;
@@ -69,8 +78,7 @@ export function createVideoMode(deps: VideoModeDeps): VideoModeController {
   let selection: OpenedSelection | null = null;
   let loadAbort: AbortController | null = null;
   let server: FrameServer | null = null;
-  /** Every localize request this mode sent: their late events are this mode's, never another mode's or the shell's. */
-  const ownIds = new Set<number>();
+  const own = new OwnRequests();
 
   const closePreviews = (frames: readonly FrameItem[]): void => {
     const keep = new Set(store.get().frames);
@@ -272,8 +280,9 @@ export function createVideoMode(deps: VideoModeDeps): VideoModeController {
       const app = deps.app.get();
       const keyframes = effectiveKeyframes(s);
       if (!selection || !keyframes || s.run || s.loading) return;
-      if (!app.model.loaded && !app.model.loading) {
-        deps.message('error', TOPIC_RUN, 'Load a model first (Model, above).');
+      const noModel = missingModel(app);
+      if (noModel) {
+        deps.message('error', TOPIC_RUN, noModel);
         return;
       }
       const baseline = parseBaseline(s.baseline);
@@ -291,19 +300,11 @@ export function createVideoMode(deps: VideoModeDeps): VideoModeController {
         sequential: s.sequential,
         resolution,
       });
-      ownIds.add(requestId);
+      own.add(requestId);
       server = frameServerFor(selection, s.frames);
       const L = app.model.loaded;
       set((st) => ({
-        run: {
-          requestId,
-          status: 'queued',
-          stageText: app.model.loading ? 'Waiting for the model to load…' : 'Starting…',
-          done: 0,
-          total: s.frames.length,
-          elapsedMs: 0,
-          etaMs: null,
-        },
+        run: { ...startedRun(requestId, s.frames.length, app), elapsedMs: 0, etaMs: null },
         setup: {
           keyframes,
           sequential: s.sequential,
@@ -321,10 +322,8 @@ export function createVideoMode(deps: VideoModeDeps): VideoModeController {
       }));
     },
     cancel() {
-      const run = store.get().run;
-      if (!run || run.status === 'cancelling') return;
-      deps.client.cancel(run.requestId);
-      set({ run: { ...run, status: 'cancelling', stageText: 'Cancelling…' } });
+      const run = cancelledRun(store.get().run, (id) => deps.client.cancel(id));
+      if (run) set({ run });
     },
   };
 
@@ -347,14 +346,15 @@ export function createVideoMode(deps: VideoModeDeps): VideoModeController {
   }
 
   function handleEvent(ev: WorkerEvent): boolean {
-    if (!('requestId' in ev) || ev.requestId === null || !ownIds.has(ev.requestId)) return false;
+    const requestId = own.requestOf(ev);
+    if (requestId === null) return false;
     const run = store.get().run;
-    if (!run || ev.requestId !== run.requestId) {
+    if (!run || requestId !== run.requestId) {
       // A late event of a run this side already dropped; a frame request gets an answer so nothing waits on it.
       if (ev.type === 'frame-request') {
         deps.client.answerFrame({
           type: 'frame-error',
-          requestId: ev.requestId,
+          requestId,
           position: ev.position,
           message: 'the run was stopped',
         });
@@ -363,15 +363,10 @@ export function createVideoMode(deps: VideoModeDeps): VideoModeController {
     }
     switch (ev.type) {
       case 'queued':
-        set({
-          run: {
-            ...run,
-            stageText: deps.app.get().model.loading ? 'Waiting for the model to load…' : 'Queued behind another job…',
-          },
-        });
+        set({ run: queuedRun(run, deps.app.get()) });
         return true;
       case 'progress':
-        if (run.status !== 'cancelling') set({ run: { ...run, status: 'running', stageText: ev.message } });
+        set({ run: progressedRun(run, ev.message) });
         return true;
       case 'frame-request':
         answerFrame(ev.requestId, ev.position);
@@ -381,23 +376,13 @@ export function createVideoMode(deps: VideoModeDeps): VideoModeController {
         set((s) => {
           const results = [...s.results];
           results[f.index] = f;
-          const r = s.run ?? run;
           const name = s.setup?.frames[f.index]?.name ?? f.name;
-          const stageText =
-            r.status === 'cancelling'
-              ? 'Cancelling…'
-              : `Localized ${name} (${f.role === 'query' ? `${f.database.length} views` : f.role === 'keyframe-a' ? 'keyframe A' : 'keyframe B'})`;
+          const what =
+            f.role === 'query' ? `${f.database.length} views` : f.role === 'keyframe-a' ? 'keyframe A' : 'keyframe B';
+          const { done, total, elapsedMs, etaMs } = ev.progress;
           return {
             results,
-            run: {
-              ...r,
-              status: r.status === 'cancelling' ? 'cancelling' : 'running',
-              stageText,
-              done: ev.progress.done,
-              total: ev.progress.total,
-              elapsedMs: ev.progress.elapsedMs,
-              etaMs: ev.progress.etaMs,
-            },
+            run: advancedRun(s.run ?? run, `Localized ${name} (${what})`, { done, total, elapsedMs, etaMs }),
           };
         });
         return true;

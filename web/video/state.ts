@@ -6,6 +6,7 @@
  */
 import type { IgnoredFile } from './sources/image-set.ts';
 import type { FrameLocalization, LocalizeSummary, Resolution } from '../../src/worker/protocol.ts';
+import type { ModeRun } from '../shell/mode-run.ts';
 
 /** Video sampling as the user chose it: the reference's, a frame count, or a rate. */
 export type SamplingForm = { mode: 'reference' } | { mode: 'count'; count: number } | { mode: 'fps'; fps: number };
@@ -64,12 +65,7 @@ export interface SourceLoading {
 
 export type BaselineForm = { mode: 'unit' } | { mode: 'metres'; text: string };
 
-export interface ActiveRun {
-  requestId: number;
-  status: 'queued' | 'running' | 'cancelling';
-  stageText: string;
-  done: number;
-  total: number;
+export interface ActiveRun extends ModeRun {
   elapsedMs: number;
   etaMs: number | null;
 }
