@@ -15,7 +15,7 @@ import { planPreprocess } from '../../src/image/preprocess.ts';
 import { readNpy, type NpyArray } from '../support/npy.ts';
 import { repoRoot, smallModelDir } from '../support/paths.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint } from './support/fixtures.ts';
+import { openGoldenCheckpoint } from './support/fixtures.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
 const W = 640;
@@ -119,13 +119,7 @@ beforeAll(async () => {
   const p = page();
   await p.goto(app.url);
   await p.waitForSelector('#app[data-ready="true"]');
-  await p.getByRole('radio', { name: /Local checkpoint file/ }).check();
-  await p.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await p.waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    { timeout: 120_000 },
-  );
+  await openGoldenCheckpoint(p, 120_000);
   await p.getByRole('button', { name: 'Use example pair' }).click();
   await p.waitForFunction(
     () => (document.querySelector('[data-testid=image-slot-2]')?.textContent ?? '').includes('640×480'),

@@ -10,7 +10,7 @@ import { createServer } from 'vite';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { dataDir, repoRoot } from '../support/paths.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint, goldenImages } from './support/fixtures.ts';
+import { goldenImages, openGoldenCheckpoint } from './support/fixtures.ts';
 
 const APPLE = join(dataDir, 'video_cotracker_apple', 'apple.mp4');
 
@@ -118,13 +118,7 @@ describe('Content-Security-Policy', () => {
 
   it('runs a pair with zero violations', async () => {
     const p = page();
-    await p.getByRole('radio', { name: /Local checkpoint file/ }).check();
-    await p.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-    await p.waitForFunction(
-      () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-      null,
-      { timeout: 90_000 },
-    );
+    await openGoldenCheckpoint(p);
     await p.getByLabel('Image 1', { exact: true }).setInputFiles(goldenImages.view1);
     await p.getByLabel('Image 2', { exact: true }).setInputFiles(goldenImages.view2);
     await expect.poll(() => p.getByTestId('image-slot-2').textContent()).toContain('view2.png');
@@ -145,13 +139,7 @@ describe('Content-Security-Policy', () => {
     await p.waitForFunction(() => document.querySelector('#app')?.getAttribute('data-mode') === 'video');
     const ready = await p.getByTestId('model-status').textContent();
     if (!ready?.includes('ready')) {
-      await p.getByRole('radio', { name: /Local checkpoint file/ }).check();
-      await p.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-      await p.waitForFunction(
-        () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-        null,
-        { timeout: 90_000 },
-      );
+      await openGoldenCheckpoint(p);
     }
     await p.getByRole('radio', { name: '224', exact: true }).check();
     await p.getByLabel('Video or images', { exact: true }).setInputFiles(APPLE);

@@ -6,7 +6,7 @@
 import sharp from 'sharp';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint, goldenImages } from './support/fixtures.ts';
+import { goldenImages, openGoldenCheckpoint } from './support/fixtures.ts';
 
 let app: BuiltApp;
 let session: Session;
@@ -18,15 +18,7 @@ beforeAll(async () => {
   session = await launch({ viewport: { width: 1100, height: 700 } });
   await page().goto(app.url);
   await page().waitForSelector('#app[data-ready="true"]');
-  await page()
-    .getByRole('radio', { name: /Local checkpoint file/ })
-    .check();
-  await page().getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await page().waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    { timeout: 90_000 },
-  );
+  await openGoldenCheckpoint(page());
 }, 300_000);
 
 afterAll(async () => {

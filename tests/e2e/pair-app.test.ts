@@ -14,10 +14,10 @@ import {
   avifOf,
   badInputs,
   cliPose,
-  goldenCheckpoint,
   goldenImages,
   maxAbsDiff,
   type CliPose,
+  openGoldenCheckpoint,
 } from './support/fixtures.ts';
 
 interface ShownResult {
@@ -91,13 +91,7 @@ afterAll(async () => {
 describe('pair app (local checkpoint file)', () => {
   it('opens the golden checkpoint as local files and says which backend and dtype run, and why', async () => {
     const p = page();
-    await p.getByRole('radio', { name: /Local checkpoint file/ }).check();
-    await p.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-    await p.waitForFunction(
-      () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-      null,
-      { timeout: 90_000 },
-    );
+    await openGoldenCheckpoint(p);
     const status = (await p.getByTestId('model-status').textContent()) ?? '';
     expect(status).toContain('model.safetensors ready on WASM');
     expect(status).toContain('fp32');

@@ -21,7 +21,7 @@ import { maxAbsDiff } from '../../src/geometry/mat4.ts';
 import { explainMotionAverage } from '../../src/geometry/motion-diagnostics.ts';
 import { dataDir, repoRoot, smallModelDir } from '../support/paths.ts';
 import { buildAndServe, foreignRequests, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint } from './support/fixtures.ts';
+import { openGoldenCheckpoint } from './support/fixtures.ts';
 import { highlightCentroid } from './support/pixels.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
@@ -122,15 +122,7 @@ beforeAll(async () => {
     .getByRole('tab', { name: /Video \/ image set/ })
     .click();
   await page().waitForFunction(() => document.querySelector('#app')?.getAttribute('data-mode') === 'video');
-  await page()
-    .getByRole('radio', { name: /Local checkpoint file/ })
-    .check();
-  await page().getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await page().waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    { timeout: 90_000 },
-  );
+  await openGoldenCheckpoint(page());
   await page().getByRole('radio', { name: '224', exact: true }).check();
   emptyShot = await page().getByTestId('trajectory-scene').screenshot();
 }, 180_000);

@@ -5,6 +5,7 @@
 import { execFile } from 'node:child_process';
 import { join } from 'node:path';
 import { promisify } from 'node:util';
+import type { Page } from 'playwright-core';
 import sharp from 'sharp';
 import { repoRoot, smallModelDir } from '../../support/paths.ts';
 
@@ -13,6 +14,17 @@ export const goldenImages = {
   view2: join(smallModelDir, 'images', 'view2.png'),
 };
 export const goldenCheckpoint = [join(smallModelDir, 'model.safetensors'), join(smallModelDir, 'config.json')];
+
+/** Opens the small golden checkpoint as local files in the app's model card and waits until it is ready. */
+export async function openGoldenCheckpoint(page: Page, timeoutMs = 90_000): Promise<void> {
+  await page.getByRole('radio', { name: /Local checkpoint file/ }).check();
+  await page.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
+  await page.waitForFunction(
+    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
+    null,
+    { timeout: timeoutMs },
+  );
+}
 
 export interface CliPose {
   T_1from2: number[][];

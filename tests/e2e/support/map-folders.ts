@@ -11,7 +11,7 @@ import { writePosesJson } from '../../../src/geometry/formats/poses-json.ts';
 import { dataDir, smallModelDir } from '../../support/paths.ts';
 import { camToWorldOf, loadGt } from '../../support/real-gt.ts';
 import { runCli } from '../../support/run-cli.ts';
-import { goldenCheckpoint } from './fixtures.ts';
+import { openGoldenCheckpoint } from './fixtures.ts';
 
 const TUM = join(dataDir, 'tum_fr3_long_office');
 export type TumView = ReturnType<typeof loadGt>['views'][number];
@@ -72,13 +72,7 @@ export function tumMapFolders(prefix: string, dbAt: readonly number[], queryAt: 
 export async function openMapWithGoldenModel(page: Page, appUrl: string): Promise<void> {
   await page.goto(`${appUrl}#map`);
   await page.waitForSelector('#app[data-ready="true"]');
-  await page.getByRole('radio', { name: /Local checkpoint file/ }).check();
-  await page.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await page.waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    { timeout: 90_000 },
-  );
+  await openGoldenCheckpoint(page);
   await page.getByRole('radio', { name: '224', exact: true }).check();
 }
 
