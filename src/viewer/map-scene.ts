@@ -19,9 +19,9 @@
  *   .databaseCount / .queryCount: number
  *   .setFrustumScale(s) / resetView() / requestRender() / renderNow() / resize() / info() / dispose()
  */
-import { BufferGeometry, LineBasicMaterial, LineSegments, Vector3 } from 'three';
+import { BufferGeometry, LineBasicMaterial, LineSegments, type Vector3 } from 'three';
 import type { Mat4Rows } from '../geometry/mat4.ts';
-import { CameraFrustum, type FrustumImage } from './camera-frustum.ts';
+import type { CameraFrustum, FrustumImage } from './camera-frustum.ts';
 import { checkFrustumScale } from './core-scene.ts';
 import { SelectableScene, type SelectableSceneOptions } from './selectable-scene.ts';
 
@@ -61,15 +61,7 @@ export class MapScene extends SelectableScene {
   }
 
   private place(camToWorld: Mat4Rows, color: number, image?: FrustumImage | null, aspect?: number): Placed {
-    const frustum = new CameraFrustum({ image, aspect, scale: this.frustumScale, color, showAxes: false });
-    try {
-      frustum.setCamToWorld(camToWorld);
-    } catch (err) {
-      frustum.dispose();
-      throw err;
-    }
-    this.core.content.add(frustum.object);
-    return { frustum, centre: new Vector3().setFromMatrixPosition(frustum.object.matrix) };
+    return this.placeFrustum({ image, aspect, scale: this.frustumScale, color, showAxes: false }, camToWorld);
   }
 
   setDatabase(cameras: readonly Mat4Rows[]): void {

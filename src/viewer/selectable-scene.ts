@@ -12,9 +12,12 @@
  *     .select(index | null) (protected)        move the highlight; kept for an index that arrives later
  *     .pickAt(clientX, clientY) (protected)    the index under a viewport point, null after dispose
  *     .contentChanged() (protected)            re-frame while auto-framing, else just render
+ *     .placeFrustum(options, camToWorld) (protected)  a new frustum in the scene and its centre
  *     .picker, .frustumScale, .autoFrame (protected)
  */
-import type { CameraFrustum } from './camera-frustum.ts';
+import { Vector3 } from 'three';
+import type { Mat4Rows } from '../geometry/mat4.ts';
+import { CameraFrustum, type CameraFrustumOptions } from './camera-frustum.ts';
 import { CoreScene } from './core-scene.ts';
 import { FrustumPicker, screenPositionOf } from './frustum-picker.ts';
 import { MotionOverlaySlot, type MotionOverlay, type MotionOverlayData } from './motion-overlay.ts';
@@ -87,6 +90,22 @@ export abstract class SelectableScene extends CoreScene {
 
   protected pickAt(clientX: number, clientY: number): number | null {
     return this.disposed ? null : this.picker.at(clientX, clientY);
+  }
+
+  /** A new frustum at camToWorld, added to the scene; nothing is left behind when camToWorld is refused. */
+  protected placeFrustum(
+    options: CameraFrustumOptions,
+    camToWorld: Mat4Rows,
+  ): { frustum: CameraFrustum; centre: Vector3 } {
+    const frustum = new CameraFrustum(options);
+    try {
+      frustum.setCamToWorld(camToWorld);
+    } catch (err) {
+      frustum.dispose();
+      throw err;
+    }
+    this.core.content.add(frustum.object);
+    return { frustum, centre: new Vector3().setFromMatrixPosition(frustum.object.matrix) };
   }
 
   protected contentChanged(): void {

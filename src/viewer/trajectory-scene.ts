@@ -21,9 +21,9 @@
  *   .resetView(): void
  *   .requestRender() / .renderNow() / .resize() / .info() / .dispose()   as in PairScene
  */
-import { BufferGeometry, Line, LineBasicMaterial, Vector3 } from 'three';
+import { BufferGeometry, Line, LineBasicMaterial, type Vector3 } from 'three';
 import type { Mat4Rows } from '../geometry/mat4.ts';
-import { CameraFrustum, DEFAULT_FRUSTUM_COLOR, type FrustumImage } from './camera-frustum.ts';
+import { DEFAULT_FRUSTUM_COLOR, type CameraFrustum, type FrustumImage } from './camera-frustum.ts';
 import { checkFrustumScale, disposeLine } from './core-scene.ts';
 import { SelectableScene, type SelectableSceneOptions } from './selectable-scene.ts';
 
@@ -73,29 +73,25 @@ export class TrajectoryScene extends SelectableScene {
     if (!Number.isInteger(frame.index) || frame.index < 0)
       throw new Error('frame index must be a non-negative integer');
     const isKeyframe = frame.isKeyframe ?? false;
-    const frustum = new CameraFrustum({
-      image: frame.image,
-      aspect: frame.aspect,
-      scale: this.frustumScale * (isKeyframe ? KEYFRAME_SIZE : 1),
-      color: frame.degenerate
-        ? TRAJECTORY_COLORS.degenerate
-        : isKeyframe
-          ? TRAJECTORY_COLORS.keyframe
-          : TRAJECTORY_COLORS.frame,
-      highlighted: this.selectedIndex === frame.index,
-      showAxes: isKeyframe,
-    });
-    try {
-      frustum.setCamToWorld(frame.camToWorld);
-    } catch (err) {
-      frustum.dispose();
-      throw err;
-    }
+    const color = frame.degenerate
+      ? TRAJECTORY_COLORS.degenerate
+      : isKeyframe
+        ? TRAJECTORY_COLORS.keyframe
+        : TRAJECTORY_COLORS.frame;
+    const { frustum, centre } = this.placeFrustum(
+      {
+        image: frame.image,
+        aspect: frame.aspect,
+        scale: this.frustumScale * (isKeyframe ? KEYFRAME_SIZE : 1),
+        color,
+        highlighted: this.selectedIndex === frame.index,
+        showAxes: isKeyframe,
+      },
+      frame.camToWorld,
+    );
     this.removeFrame(frame.index);
-    const centre = new Vector3().setFromMatrixPosition(frustum.object.matrix);
     this.frames.set(frame.index, { frustum, centre, isKeyframe });
     this.picker.add(frustum.pickTarget, frame.index);
-    this.core.content.add(frustum.object);
     this.rebuildLine();
     this.contentChanged();
   }

@@ -90,6 +90,16 @@ describe('MapScene selection and motion overlay in WebGL (SwiftShader)', () => {
     scene.clearQueries();
     expect(scene.motionOverlay).toBeNull();
     expect(scene.selectedIndex).toBeNull();
+    // A pose that is not a finite 4x4 is refused and leaves nothing in the scene (nothing new reaches the GPU).
+    scene.addQuery({ index: 0, camToWorld: queries[0], database: [0] });
+    scene.renderNow();
+    const held = scene.info();
+    const nan = queries[1].map((r, i) => (i === 0 ? [Number.NaN, ...r.slice(1)] : r));
+    expect(() => scene.addQuery({ index: 1, camToWorld: nan, database: [0] })).toThrow(/non-finite/);
+    expect(() => scene.addQuery({ index: 2, camToWorld: [[1]] as unknown as Mat4Rows, database: [0] })).toThrow();
+    scene.renderNow();
+    expect(scene.queryCount).toBe(1);
+    expect([scene.info().geometries, scene.info().textures]).toEqual([held.geometries, held.textures]);
     scene.dispose();
     expect(() => scene.selectQuery(0)).toThrow(/MapScene was disposed/);
   });
