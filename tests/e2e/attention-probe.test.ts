@@ -5,17 +5,14 @@
  * resolution; the reverse direction (photo 2 queries, q2) too; arrow keys move the query by one patch; soloing a
  * head by keyboard; no console errors. Takes the README's attention-probe screenshot (support/screenshots.ts).
  */
-import { execFile } from 'node:child_process';
 import { mkdtemp, rm } from 'node:fs/promises';
 import { tmpdir } from 'node:os';
 import { join } from 'node:path';
-import { promisify } from 'node:util';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
 import { planPreprocess } from '../../src/image/preprocess.ts';
 import { readNpy, type NpyArray } from '../support/npy.ts';
-import { repoRoot, smallModelDir } from '../support/paths.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { openGoldenCheckpoint } from './support/fixtures.ts';
+import { cliExplainExamplePair, openGoldenCheckpoint } from './support/fixtures.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
 const W = 640;
@@ -26,9 +23,6 @@ const PLAN = planPreprocess(W, H, 224);
 const GRID = { rows: PLAN.height / 16, cols: PLAN.width / 16 };
 const SCALE = W / PLAN.resizeWidth;
 const CROP_LEFT = PLAN.cropLeft;
-const examples = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'].map((n) =>
-  join(repoRoot, 'public/examples', n),
-);
 
 interface ProbeShown {
   from: 1 | 2;
@@ -96,23 +90,7 @@ async function waitForQuery(from: 1 | 2, row: number, col: number): Promise<Prob
 
 beforeAll(async () => {
   dir = await mkdtemp(join(tmpdir(), 'attn-e2e-'));
-  const cliRun = promisify(execFile)(
-    process.execPath,
-    [
-      join(repoRoot, 'bin/reloc3r.mjs'),
-      'explain',
-      ...examples,
-      '--model',
-      smallModelDir,
-      '--res',
-      '224',
-      '--attention',
-      dir,
-      '--blocks',
-      'all',
-    ],
-    { cwd: repoRoot, maxBuffer: 1 << 22 },
-  );
+  const cliRun = cliExplainExamplePair('--attention', dir, '--blocks', 'all');
   [app] = await Promise.all([buildAndServe(), cliRun]);
   q = [readNpy(join(dir, 'cross_attn_q1.npy')), readNpy(join(dir, 'cross_attn_q2.npy'))];
   session = await launch({ viewport: { width: 1360, height: 1000 } });

@@ -6,13 +6,11 @@
  * the GT errors equal the CLI's `reloc3r explain --gt`, keyboard (arrows) and touch pointer events move the
  * probe, no console errors. Takes the README screenshots of each view (support/screenshots.ts).
  */
-import { execFile } from 'node:child_process';
 import { join } from 'node:path';
-import { promisify } from 'node:util';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { repoRoot, smallModelDir } from '../support/paths.ts';
+import { repoRoot } from '../support/paths.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { openGoldenCheckpoint } from './support/fixtures.ts';
+import { cliExplainExamplePair, openGoldenCheckpoint } from './support/fixtures.ts';
 import { saveScreenshot } from './support/screenshots.ts';
 
 interface ExplainShown {
@@ -32,9 +30,6 @@ interface ExplainShown {
 const K = { fx: 535.4, fy: 539.2, cx: 320.1, cy: 247.6 };
 const W = 640;
 const H = 480;
-const examples = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'].map((n) =>
-  join(repoRoot, 'public/examples', n),
-);
 
 let app: BuiltApp;
 let session: Session;
@@ -79,24 +74,13 @@ async function clickPhotoPixel(image: number, x: number, y: number): Promise<voi
 }
 
 beforeAll(async () => {
-  const cliRun = promisify(execFile)(
-    process.execPath,
-    [
-      join(repoRoot, 'bin/reloc3r.mjs'),
-      'explain',
-      ...examples,
-      '--model',
-      smallModelDir,
-      '--res',
-      '224',
-      '--intrinsics',
-      `${K.fx},${K.fy},${K.cx},${K.cy}`,
-      '--gt',
-      join(repoRoot, 'public/examples/tum-fr3-long-office-gt.json'),
-      '--json',
-    ],
-    { cwd: repoRoot, maxBuffer: 1 << 22 },
-  ).then((r) => JSON.parse(r.stdout) as typeof cli);
+  const cliRun = cliExplainExamplePair(
+    '--intrinsics',
+    `${K.fx},${K.fy},${K.cx},${K.cy}`,
+    '--gt',
+    join(repoRoot, 'public/examples/tum-fr3-long-office-gt.json'),
+    '--json',
+  ).then((stdout) => JSON.parse(stdout) as typeof cli);
   [app, cli] = await Promise.all([buildAndServe(), cliRun]);
   session = await launch({ viewport: { width: 1360, height: 1000 } });
   const p = page();

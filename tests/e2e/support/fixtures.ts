@@ -15,6 +15,22 @@ export const goldenImages = {
 };
 export const goldenCheckpoint = [join(smallModelDir, 'model.safetensors'), join(smallModelDir, 'config.json')];
 
+/** The app's example pair (public/examples: two TUM fr3 long-office frames, 640x480). */
+export const examplePair = [
+  'tum-fr3-long-office-1341847980.722988.jpg',
+  'tum-fr3-long-office-1341847982.730674.jpg',
+].map((n) => join(repoRoot, 'public/examples', n));
+
+/** `reloc3r explain` on the example pair with the small golden model at 224 (onnxruntime-node) plus `args`; stdout. */
+export async function cliExplainExamplePair(...args: string[]): Promise<string> {
+  const { stdout } = await promisify(execFile)(
+    process.execPath,
+    [join(repoRoot, 'bin/reloc3r.mjs'), 'explain', ...examplePair, '--model', smallModelDir, '--res', '224', ...args],
+    { cwd: repoRoot, maxBuffer: 1 << 22 },
+  );
+  return stdout;
+}
+
 /** Opens the small golden checkpoint as local files in the app's model card and waits until it is ready. */
 export async function openGoldenCheckpoint(page: Page, timeoutMs = 90_000): Promise<void> {
   await page.getByRole('radio', { name: /Local checkpoint file/ }).check();
