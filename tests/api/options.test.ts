@@ -3,6 +3,7 @@ import { describe, expect, it } from 'vitest';
 import { checkLive, checkLoadOptions, relativePoseResult } from '../../src/api/options.ts';
 import { Reloc3rError } from '../../src/api/errors.ts';
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
+import { yawPose } from '../support/synthetic-poses.ts';
 
 function invalid(run: () => unknown): Reloc3rError {
   try {
@@ -12,17 +13,6 @@ function invalid(run: () => unknown): Reloc3rError {
     throw e;
   }
   throw new Error('expected a Reloc3rError');
-}
-
-/** Rotation by `deg` about camera y, then translation t. */
-function yaw(deg: number, t: [number, number, number]): Mat4Rows {
-  const a = (deg * Math.PI) / 180;
-  return [
-    [Math.cos(a), 0, Math.sin(a), t[0]],
-    [0, 1, 0, t[1]],
-    [-Math.sin(a), 0, Math.cos(a), t[2]],
-    [0, 0, 0, 1],
-  ];
 }
 
 /** [R t; 0 1]^-1 = [Rᵀ -Rᵀt; 0 1], written out here. */
@@ -62,9 +52,9 @@ describe('checkLive', () => {
 
 describe('relativePoseResult', () => {
   it('carries both heads, shapes and what ran, with the heads disagreement computed from them', () => {
-    const T_1from2 = yaw(10, [1, 0, 0]);
+    const T_1from2 = yawPose(10, [1, 0, 0]);
     // The view-1 head: the inverse of a pose 3 degrees further round the same axis, same translation direction.
-    const T_2from1 = inverseRigid(yaw(13, [2, 0, 0]));
+    const T_2from1 = inverseRigid(yawPose(13, [2, 0, 0]));
     const timingsMs = { prepare: 1, encode1: 2, encode2: 3, decode: 4, total: 10 };
     const r = relativePoseResult(
       { T_1from2, T_2from1, inputShape1: [224, 224], inputShape2: [384, 512] },

@@ -1,4 +1,4 @@
-/** Hand-made scenes for the motion-averaging tests: rotations about one axis and exact network heads. */
+/** Hand-made poses and scenes (motion averaging, viewer, API): rotations about one axis and exact network heads. */
 import { invertRigid, multiply4, type Mat4Rows } from '../../src/geometry/mat4.ts';
 
 const rad = (deg: number): number => (deg * Math.PI) / 180;
@@ -16,6 +16,17 @@ export const rotX = (deg: number): number[][] => [
   [0, Math.cos(rad(deg)), -Math.sin(rad(deg))],
   [0, Math.sin(rad(deg)), Math.cos(rad(deg))],
 ];
+
+/** A pose in rows: rotation about the OpenCV y axis by `deg`, then translation `t`. */
+export function yawPose(deg: number, t: readonly [number, number, number]): Mat4Rows {
+  const R = rotY(deg);
+  return [
+    [...R[0], t[0]],
+    [...R[1], t[1]],
+    [...R[2], t[2]],
+    [0, 0, 0, 1],
+  ];
+}
 
 /** The head an exact network would give, T_dbFromQuery = inv(db) · query, its translation scaled (up to scale). */
 export function exactHead(dbCamToWorld: Mat4Rows, queryCamToWorld: Mat4Rows, scale: number): Mat4Rows {

@@ -2,25 +2,13 @@ import { Matrix3, Matrix4, PerspectiveCamera, Vector3 } from 'three';
 import { describe, expect, it } from 'vitest';
 import type { Mat4Rows } from '../../src/geometry/mat4.ts';
 import { threeMatrixFromCamToWorld, threePointFromOpenCvWorld } from '../../src/viewer/opencv-to-three.ts';
+import { yawPose } from '../support/synthetic-poses.ts';
 
 type V3 = [number, number, number];
 
 /** OpenCV-side maths, written here independently of the code under test: camToWorld applied to a camera-local point. */
 function applyRows(T: Mat4Rows, p: V3): V3 {
   return [0, 1, 2].map((r) => T[r][0] * p[0] + T[r][1] * p[1] + T[r][2] * p[2] + T[r][3]) as V3;
-}
-
-/** Rotation about OpenCV's y axis (down) by `deg`, then a translation: a camera-to-world pose in rows. */
-function yawPose(deg: number, t: V3): Mat4Rows {
-  const a = (deg * Math.PI) / 180;
-  const c = Math.cos(a);
-  const s = Math.sin(a);
-  return [
-    [c, 0, s, t[0]],
-    [0, 1, 0, t[1]],
-    [-s, 0, c, t[2]],
-    [0, 0, 0, 1],
-  ];
 }
 
 function translation(t: V3): Mat4Rows {

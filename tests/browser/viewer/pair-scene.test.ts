@@ -1,5 +1,4 @@
 import { describe, expect, it } from 'vitest';
-import type { Mat4Rows } from '../../../src/geometry/mat4.ts';
 import { PairScene } from '../../../src/viewer/pair-scene.ts';
 import {
   centroid,
@@ -12,22 +11,13 @@ import {
   sceneTestCanvases,
   solidImageData,
 } from '../support/canvas-pixels.ts';
+import { yawPose } from '../../support/synthetic-poses.ts';
 
 const TL: RGB = [255, 0, 255];
 const TR: RGB = [0, 255, 255];
 const BL: RGB = [255, 128, 0];
 const BR: RGB = [128, 0, 255];
 const CAM2: RGB = [120, 60, 20];
-
-function yawPose(deg: number, t: [number, number, number]): Mat4Rows {
-  const a = (deg * Math.PI) / 180;
-  return [
-    [Math.cos(a), 0, Math.sin(a), t[0]],
-    [0, 1, 0, t[1]],
-    [-Math.sin(a), 0, Math.cos(a), t[2]],
-    [0, 0, 0, 1],
-  ];
-}
 
 // Camera 2 three units to the right and a little forward, turned 15 deg to the left; the viewer rescales to unit length.
 const T_1from2 = yawPose(-15, [3, 0, 0.9]);
