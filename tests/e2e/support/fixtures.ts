@@ -5,6 +5,7 @@
 import { execFile } from 'node:child_process';
 import { join } from 'node:path';
 import { promisify } from 'node:util';
+import type { Page } from 'playwright-core';
 import sharp from 'sharp';
 import { repoRoot, smallModelDir } from '../../support/paths.ts';
 
@@ -13,6 +14,33 @@ export const goldenImages = {
   view2: join(smallModelDir, 'images', 'view2.png'),
 };
 export const goldenCheckpoint = [join(smallModelDir, 'model.safetensors'), join(smallModelDir, 'config.json')];
+
+/** The app's example pair (public/examples: two TUM fr3 long-office frames, 640x480). */
+export const examplePair = [
+  'tum-fr3-long-office-1341847980.722988.jpg',
+  'tum-fr3-long-office-1341847982.730674.jpg',
+].map((n) => join(repoRoot, 'public/examples', n));
+
+/** `reloc3r explain` on the example pair with the small golden model at 224 (onnxruntime-node) plus `args`; stdout. */
+export async function cliExplainExamplePair(...args: string[]): Promise<string> {
+  const { stdout } = await promisify(execFile)(
+    process.execPath,
+    [join(repoRoot, 'bin/reloc3r.mjs'), 'explain', ...examplePair, '--model', smallModelDir, '--res', '224', ...args],
+    { cwd: repoRoot, maxBuffer: 1 << 22 },
+  );
+  return stdout;
+}
+
+/** Opens the small golden checkpoint as local files in the app's model card and waits until it is ready. */
+export async function openGoldenCheckpoint(page: Page, timeoutMs = 90_000): Promise<void> {
+  await page.getByRole('radio', { name: /Local checkpoint file/ }).check();
+  await page.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
+  await page.waitForFunction(
+    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
+    null,
+    { timeout: timeoutMs },
+  );
+}
 
 export interface CliPose {
   T_1from2: number[][];
