@@ -114,9 +114,9 @@ export function encoderPartsFor(backend: 'wasm' | 'webgpu', index: WeightIndex, 
 export type OrtBuild = 'cpu' | 'default';
 
 /**
- * WASM sessions run on the CPU-only build: in Chromium its plain WASM spends about half the ORT time creating the
- * full-size fp32 sessions, and pairs are faster too, than the default build's JSEP WASM, with bit-identical
- * outputs (results/session-start-2026-12-16.md); WebGPU needs JSEP.
+ * WASM sessions run on the CPU-only build: in Chromium its plain WASM creates the full-size fp32 sessions 20-25 %
+ * faster than the default build's JSEP WASM (more under load), pairs as fast, outputs bit-identical
+ * (results/session-start-2026-12-16.md); WebGPU needs JSEP.
  */
 export function ortBuildFor(backend: 'wasm' | 'webgpu'): OrtBuild {
   return backend === 'wasm' ? 'cpu' : 'default';
