@@ -1,5 +1,5 @@
 /** Progress lines on stderr, one definition per kind, shared by the commands. */
-import type { ByteProgress } from '../src/api/types.ts';
+import type { ByteProgress, LoadProgress } from '../src/api/types.ts';
 
 const MB = 1024 * 1024;
 
@@ -18,6 +18,18 @@ export function progressPrinter(stream: NodeJS.WriteStream = process.stderr): (p
     const line = `downloading ${p.file}: ${(p.loaded / MB).toFixed(1)} MB${total}${pct}, ${(p.bytesPerSecond / MB).toFixed(1)} MB/s${eta}`;
     if (stream.isTTY) stream.write(`\r\x1b[K${line}${p.done ? '\n' : ''}`);
     else if (p.done || p.attempt > 1) stream.write(`${line}\n`);
+  };
+}
+
+/**
+ * `Reloc3r.load`'s progress on stderr: the download line (progressPrinter) and one line when a derived fp16 / int8
+ * copy has been written; reading the checkpoint and creating the sessions say nothing (they report no bytes).
+ */
+export function loadProgressPrinter(stream: NodeJS.WriteStream = process.stderr): (p: LoadProgress) => void {
+  const printDownload = progressPrinter(stream);
+  return (p) => {
+    if (p.stage === 'download' && p.bytes) printDownload(p.bytes);
+    if ((p.stage === 'convert-fp16' || p.stage === 'convert-q8') && p.bytes?.done) stream.write(`${p.message}\n`);
   };
 }
 

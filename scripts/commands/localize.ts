@@ -39,7 +39,7 @@ import {
   THREADS_OPTION,
   type KeyframeRef,
 } from '../cli-options.ts';
-import { progressPrinter } from '../progress.ts';
+import { loadProgressPrinter } from '../progress.ts';
 import { openFrameInput, type FrameInput } from '../video-frames-node.ts';
 
 const usage = `reloc3r localize FRAMES_DIR_OR_VIDEO --model PATH_OR_URL [--res 224|512] [--keyframes first,last|I,J]
@@ -271,15 +271,11 @@ export const command: CliCommand = {
         );
       }
       const keyframes = keyframesOf(values.keyframes, keyframeRefs, input.frames.length);
-      const printDownload = progressPrinter();
       const reloc3r = await Reloc3r.load(model, {
         device: deviceForRuntime(runtime),
         dtype,
         threads: numThreads,
-        onProgress: (p) => {
-          if (p.stage === 'download' && p.bytes) printDownload(p.bytes);
-          if ((p.stage === 'convert-fp16' || p.stage === 'convert-q8') && p.bytes?.done) log(p.message);
-        },
+        onProgress: loadProgressPrinter(),
       });
       for (const notice of reloc3r.info.notices) log(notice);
       const sizes = new Map<number, [number, number]>();

@@ -19,7 +19,7 @@ import {
   THREADS_HELP,
   THREADS_OPTION,
 } from '../cli-options.ts';
-import { progressPrinter } from '../progress.ts';
+import { loadProgressPrinter } from '../progress.ts';
 
 const usage = `reloc3r pose IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--dtype fp32|fp16|q8] [--runtime node|web]
        [--threads N] [--json]
@@ -67,15 +67,11 @@ export const command: CliCommand = {
     const numThreads = parseThreads(values.threads);
 
     const tStart = performance.now();
-    const printDownload = progressPrinter();
     const reloc3r = await Reloc3r.load(model, {
       device: deviceForRuntime(runtime),
       dtype,
       threads: numThreads,
-      onProgress: (p) => {
-        if (p.stage === 'download' && p.bytes) printDownload(p.bytes);
-        if ((p.stage === 'convert-fp16' || p.stage === 'convert-q8') && p.bytes?.done) log(p.message);
-      },
+      onProgress: loadProgressPrinter(),
     });
     for (const notice of reloc3r.info.notices) log(notice);
     const info = reloc3r.info;
