@@ -3,6 +3,7 @@
  * WASM. Images are decoded with sharp (libjpeg-turbo like PIL) and preprocessed exactly like the reference.
  * onnxruntime-node and sharp are optional peer dependencies, imported only when used.
  */
+import { byteProgressOf } from '../weights/byte-progress.ts';
 import { resolveCheckpointNode, type CheckpointSource } from '../weights/checkpoint-source-node.ts';
 import { fp16CopyOf, q8CopyOf } from '../weights/fp16-copy-node.ts';
 import { NodeWeightsCache } from '../weights/cache-node.ts';
@@ -174,18 +175,7 @@ export class Reloc3r {
             progress({
               stage: 'download',
               message: `Downloading ${p.file}`,
-              bytes: {
-                file: p.file,
-                loaded: p.loaded,
-                total: p.total,
-                percent: p.percent,
-                bytesPerSecond: p.bytesPerSecond,
-                etaSeconds: p.etaSeconds,
-                resumedFrom: p.resumedFrom,
-                attempt: p.attempt,
-                done: p.done,
-                retry: p.retry,
-              },
+              bytes: byteProgressOf(p, p.file),
             })),
       });
       if (dtype !== 'fp32') {

@@ -2,6 +2,7 @@
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import type { HeadDisagreement } from '../geometry/pose-summary.ts';
 import type { FrameLocalization, LocalizeProgress } from '../pipeline/localized-frame.ts';
+import type { ByteProgress } from '../weights/byte-progress.ts';
 
 /** The two released checkpoints (Hugging Face `siyan824/reloc3r-224` and `siyan824/reloc3r-512`). */
 export type ModelName = 'Reloc3r-224' | 'Reloc3r-512';
@@ -25,23 +26,7 @@ export type Dtype = 'fp32' | 'fp16' | 'q8';
 /** Preprocessing of the reference: 224 (short side to 224, centre square) or 512 (long side 512, multiples of 16). */
 export type Resolution = 224 | 512;
 
-/** Byte progress of one file: a download, or the one-time fp16 conversion (bytes of the fp32 file read). */
-export interface ByteProgress {
-  file: string;
-  loaded: number;
-  total: number | null;
-  percent: number | null;
-  /** Recent speed; 0 until measurable. */
-  bytesPerSecond: number;
-  etaSeconds: number | null;
-  /** Bytes kept from an earlier, interrupted download (it resumed). */
-  resumedFrom: number;
-  /** Download attempt, 1 for the first. */
-  attempt: number;
-  done: boolean;
-  /** Set while waiting to retry a failed request: the countdown to show (src/weights/download.ts). */
-  retry?: { inSeconds: number; reason: string; nextAttempt: number; maxAttempts: number } | null;
-}
+export type { ByteProgress, RetryWait } from '../weights/byte-progress.ts';
 
 export interface LoadProgress {
   stage: 'download' | 'convert-fp16' | 'convert-q8' | 'read-checkpoint' | 'sessions';

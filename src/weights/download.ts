@@ -12,41 +12,18 @@
  * - AbortSignal cancels; the partial bytes stay for a later resume.
  * - Errors are WeightsError with a code: not-found, http, not-checkpoint, size-mismatch, network, aborted, storage.
  */
+import type { ByteProgress, RetryWait } from './byte-progress.ts';
 import type { PrefixCheck } from './content-check.ts';
 import { isAbortError, WeightsError } from './errors.ts';
 import { errorMessage } from '../common/error-message.ts';
 
-export interface DownloadProgress {
+/** A download's progress: the ByteProgress fields (without the file name, which the caller knows) and its URL. */
+export interface DownloadProgress extends Omit<ByteProgress, 'file' | 'retry'> {
   url: string;
-  /** Bytes of the file that are stored (resumed bytes included). */
-  loaded: number;
-  /** File size when the server announced it. */
-  total: number | null;
   /** loaded / total in 0..1, null while the total is unknown. */
   fraction: number | null;
-  percent: number | null;
-  /** Recent speed over a sliding window of a few seconds; 0 until measurable. */
-  bytesPerSecond: number;
-  /** Seconds left at the recent speed; null while unknown. */
-  etaSeconds: number | null;
-  /** Bytes that the current request did not have to fetch (kept from earlier attempts). */
-  resumedFrom: number;
-  /** 1-based number of the HTTP request for this file. */
-  attempt: number;
-  done: boolean;
   /** Set while waiting to retry after a failed request: the countdown to show. */
   retry: RetryWait | null;
-}
-
-/** A wait before the next request, announced once a second. */
-export interface RetryWait {
-  /** Whole seconds left before the next request. */
-  inSeconds: number;
-  /** Why the last request failed ("HTTP 503", "cannot reach ..."). */
-  reason: string;
-  /** The request that will be made next (1-based) and the most that will be made. */
-  nextAttempt: number;
-  maxAttempts: number;
 }
 
 /** What is remembered about a partial download, persisted next to its bytes. */
