@@ -13,6 +13,7 @@ import { errorMessage } from '../../src/common/error-message.ts';
 import { formatDuration } from '../ui/format.ts';
 import type { InferenceClient } from '../../src/worker/client.ts';
 import type { Resolution, WorkerEvent } from '../../src/worker/protocol.ts';
+import { CANCELLING_TEXT, missingModel, OwnRequests, queuedText, startText } from '../shell/mode-run.ts';
 import { fetchExamplePair } from './example-pair.ts';
 import { initialPairState, withoutRun, type ImageSlot, type PairModeState, type ResultPhoto } from './state.ts';
 
@@ -63,7 +64,7 @@ export function createPairMode(deps: PairModeDeps): PairModeController {
   const slotToken: [number, number] = [0, 0];
   let imageKey = 0;
   /** Every run this mode sent: their late events are this mode's (dropped here), never the shell's. */
-  const ownIds = new Set<number>();
+  const own = new OwnRequests();
   /** The photos each active run was sent with, until its result arrives. */
   const runPhotos = new Map<number, [ResultPhoto, ResultPhoto]>();
 
@@ -143,38 +144,44 @@ export function createPairMode(deps: PairModeDeps): PairModeController {
     cancelRun() {
       const active = store.get().run.active;
       for (const id of active) deps.client.cancel(id);
-      if (active.length) set((s) => ({ run: { ...s.run, stageText: 'Cancelling…' } }));
+      if (active.length) set((s) => ({ run: { ...s.run, stageText: CANCELLING_TEXT } }));
     },
   };
 
   function runPair(compareWithFp32: boolean): void {
     const [a, b] = store.get().images;
     if (!a || !b) return;
+    const app = deps.app.get();
+    const noModel = missingModel(app);
+    if (noModel) {
+      deps.message('error', 'run', noModel);
+      return;
+    }
     const requestId = deps.client.send({
       type: 'run',
       images: [
         { kind: 'file', file: a.file },
         { kind: 'file', file: b.file },
       ],
-      resolution: deps.app.get().settings.resolution,
+      resolution: app.settings.resolution,
       ...(compareWithFp32 ? { compareWithFp32 } : {}),
     });
-    ownIds.add(requestId);
+    own.add(requestId);
     const photo = (x: typeof a): ResultPhoto => ({ file: x.file, name: x.name, width: x.width, height: x.height });
     runPhotos.set(requestId, [photo(a), photo(b)]);
     set((s) => ({
       run: {
         active: [...s.run.active, requestId],
         current: s.run.current ?? requestId,
-        stageText: s.run.active.length ? s.run.stageText : 'Queued…',
+        stageText: s.run.active.length ? s.run.stageText : startText(app),
       },
     }));
     for (const topic of ['run', imageTopic(0), imageTopic(1)]) deps.clearTopic(topic);
   }
 
   function handleEvent(ev: WorkerEvent): boolean {
-    if (!('requestId' in ev) || ev.requestId === null || !ownIds.has(ev.requestId)) return false;
-    const id = ev.requestId;
+    const id = own.requestOf(ev);
+    if (id === null) return false;
     const finished = handleOwnEvent(ev, id);
     if (!store.get().run.active.includes(id)) runPhotos.delete(id);
     return finished;
@@ -189,10 +196,7 @@ export function createPairMode(deps: PairModeDeps): PairModeController {
     }
     switch (ev.type) {
       case 'queued':
-        if (id === run.active[0]) {
-          const waiting = deps.app.get().model.loading !== null;
-          set({ run: { ...run, stageText: waiting ? 'Waiting for the model to load…' : 'Queued…' } });
-        }
+        if (id === run.active[0]) set({ run: { ...run, stageText: queuedText(deps.app.get()) } });
         return true;
       case 'progress':
         set({ run: { ...run, current: id, stageText: ev.message } });

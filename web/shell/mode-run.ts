@@ -1,7 +1,8 @@
 /**
  * The life of a mode's run that is one worker request (video `localize`, map `visloc`): which events are the
  * mode's, the run record from Run to the end (queued, running with the worker's stage text, cancelling), and the
- * messages every mode gives for the same situation. Plain functions on plain data; the controllers keep the store.
+ * messages every mode gives for the same situation (the pair mode, whose runs queue several at a time, uses the
+ * ownership, the texts and the model check). Plain functions on plain data; the controllers keep the store.
  */
 import type { WorkerEvent } from '../../src/worker/protocol.ts';
 import type { AppState } from './state.ts';
@@ -15,6 +16,17 @@ export interface ModeRun {
 }
 
 export const NO_MODEL_TEXT = 'Load a model first (Model, above).';
+export const CANCELLING_TEXT = 'Cancelling…';
+
+/** What a run just sent is waiting for. */
+export function startText(app: AppState): string {
+  return app.model.loading ? 'Waiting for the model to load…' : 'Starting…';
+}
+
+/** What a run the worker queued is waiting for: the model load, or another job. */
+export function queuedText(app: AppState): string {
+  return app.model.loading ? 'Waiting for the model to load…' : 'Queued behind another job…';
+}
 
 /** Every request a mode sent: their late events are that mode's, never another mode's or the shell's. */
 export class OwnRequests {
@@ -38,14 +50,12 @@ export function missingModel(app: AppState): string | null {
 
 /** The record of a run just sent. */
 export function startedRun(requestId: number, total: number, app: AppState): ModeRun {
-  const stageText = app.model.loading ? 'Waiting for the model to load…' : 'Starting…';
-  return { requestId, status: 'queued', stageText, done: 0, total };
+  return { requestId, status: 'queued', stageText: startText(app), done: 0, total };
 }
 
 /** The worker queued the request: behind the model load, or behind another job. */
 export function queuedRun<R extends ModeRun>(run: R, app: AppState): R {
-  const stageText = app.model.loading ? 'Waiting for the model to load…' : 'Queued behind another job…';
-  return { ...run, stageText };
+  return { ...run, stageText: queuedText(app) };
 }
 
 /** A worker progress message; a run being cancelled keeps saying so. */
@@ -60,7 +70,7 @@ export function advancedRun<R extends ModeRun>(run: R, text: string, patch: Part
     ...run,
     ...patch,
     status: cancelling ? 'cancelling' : 'running',
-    stageText: cancelling ? 'Cancelling…' : text,
+    stageText: cancelling ? CANCELLING_TEXT : text,
   };
 }
 
@@ -68,5 +78,5 @@ export function advancedRun<R extends ModeRun>(run: R, text: string, patch: Part
 export function cancelledRun<R extends ModeRun>(run: R | null, cancel: (requestId: number) => void): R | null {
   if (!run || run.status === 'cancelling') return null;
   cancel(run.requestId);
-  return { ...run, status: 'cancelling', stageText: 'Cancelling…' };
+  return { ...run, status: 'cancelling', stageText: CANCELLING_TEXT };
 }

@@ -213,8 +213,11 @@ describe('pair mode controller', () => {
       ['file', 'b.png'],
     ]);
     const id = req.requestId;
-    expect(t.pair.store.get().run).toEqual({ active: [id], current: id, stageText: 'Queued…' });
+    expect(t.pair.store.get().run).toEqual({ active: [id], current: id, stageText: 'Starting…' });
 
+    // Queued in the worker: behind another job, or behind a model load (the video and map modes' texts).
+    expect(t.pair.handleEvent({ type: 'queued', requestId: id, position: 1 })).toBe(true);
+    expect(t.pair.store.get().run.stageText).toBe('Queued behind another job…');
     t.app.set({ model: { loaded, loading: { requestId: 1 } as AppState['model']['loading'] } });
     expect(t.pair.handleEvent({ type: 'queued', requestId: id, position: 1 })).toBe(true);
     expect(t.pair.store.get().run.stageText).toBe('Waiting for the model to load…');
@@ -244,6 +247,23 @@ describe('pair mode controller', () => {
     t.pair.handleEvent({ type: 'result', requestId: id2, result: result(12.4), previews: [bitmap(), bitmap()] });
     expect(crops.every(isClosed)).toBe(true);
     expect(t.pair.store.get().run.stageText).toBe('Done in 12 ms');
+  });
+
+  it('Run with no model loaded or loading sends nothing and says to load one (as the video and map modes)', async () => {
+    const t = setup();
+    await withPair(t);
+    t.app.set({ model: { loaded: null, loading: null } });
+    t.pair.actions.run();
+    t.pair.actions.compareWithFp32();
+    expect(t.sent).toEqual([]);
+    expect(t.messages()).toEqual([['error', 'run', 'Load a model first (Model, above).']]);
+    expect(t.pair.store.get().run).toEqual({ active: [], current: null, stageText: null });
+    // A model being loaded is enough: the run waits for it in the worker's queue.
+    t.app.set({ model: { loaded: null, loading: { requestId: 1 } as AppState['model']['loading'] } });
+    t.pair.actions.run();
+    expect(t.sent).toHaveLength(1);
+    expect(t.messages()).toEqual([]);
+    expect(t.pair.store.get().run.stageText).toBe('Waiting for the model to load…');
   });
 
   it('a view setting changes the setting only: nothing is sent and the result object stays', async () => {
