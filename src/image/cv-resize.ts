@@ -10,19 +10,11 @@
  * Same size: a copy. Not checked bit for bit against a cv2 build here (none is installed); builds that take IPP
  * or the scalar path can differ by one level on some pixels.
  */
+import { roundHalfEven } from '../common/round-half-even.ts';
 import type { Pixels8 } from './pil-resample.ts';
 
 const COEF_BITS = 11;
 const COEF_SCALE = 1 << COEF_BITS;
-
-/** cvRound / saturate_cast<short>(float): round to nearest, ties to even. */
-function roundEven(x: number): number {
-  const f = Math.floor(x);
-  const d = x - f;
-  if (d > 0.5) return f + 1;
-  if (d < 0.5) return f;
-  return f % 2 === 0 ? f : f + 1;
-}
 
 interface Taps {
   first: Int32Array;
@@ -53,8 +45,8 @@ function taps(inSize: number, outSize: number, clampEdges: boolean): Taps {
     }
     first[d] = Math.min(Math.max(s, 0), inSize - 1);
     second[d] = Math.min(Math.max(s + 1, 0), inSize - 1);
-    w0[d] = roundEven(Math.fround(1 - frac) * COEF_SCALE);
-    w1[d] = roundEven(frac * COEF_SCALE);
+    w0[d] = roundHalfEven(Math.fround(1 - frac) * COEF_SCALE);
+    w1[d] = roundHalfEven(frac * COEF_SCALE);
   }
   return { first, second, w0, w1 };
 }

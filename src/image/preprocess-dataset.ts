@@ -16,8 +16,10 @@
  * natively, so the natural-orientation tensor is returned (the golden portrait case shows the two agree).
  */
 import type { Mat3Rows } from '../geometry/mat4.ts';
-import { pilResize, type Pixels8 } from './pil-resample.ts';
-import { normalizePixels, pythonRound, toRgb, type DecodedPixels, type PreprocessedImage } from './preprocess.ts';
+import { roundHalfEven } from '../common/round-half-even.ts';
+import type { Pixels8 } from './pil-resample.ts';
+import { normalizePixels, toRgb, type DecodedPixels, type PreprocessedImage } from './preprocess.ts';
+import { cropPixels, resizeThenCrop, type ResizeCropPlan } from './resize-crop.ts';
 
 /** Target [width, height] with width >= height, as the reference's `resolution=(512, 384)`. */
 export type DatasetResolution = readonly [number, number];
@@ -32,7 +34,8 @@ export class DatasetPreprocessError extends Error {
   }
 }
 
-export interface DatasetPreprocessPlan {
+/** Step 4's crop (cropLeft, cropTop) is in resized pixels. */
+export interface DatasetPreprocessPlan extends ResizeCropPlan {
   inputWidth: number;
   inputHeight: number;
   /** Step 1 crop [left, top, right, bottom] in input pixels. */
@@ -41,23 +44,13 @@ export interface DatasetPreprocessPlan {
   target: [number, number];
   /** The crop was near-square (the reference would pick the orientation at random there). */
   nearSquare: boolean;
-  /** Step 3: s and the LANCZOS output size. */
+  /** Step 3: s (the LANCZOS output size is resizeWidth x resizeHeight). */
   scale: number;
-  resizeWidth: number;
-  resizeHeight: number;
-  /** Step 4 crop origin in resized pixels. */
-  cropLeft: number;
-  cropTop: number;
-  width: number;
-  height: number;
   /** Intrinsics of the output tensor. */
   K: Mat3Rows;
 }
 
 const copyK = (K: readonly (readonly number[])[]): number[][] => [0, 1, 2].map((r) => [K[r][0], K[r][1], K[r][2]]);
-
-/** numpy `np.round` on a float (ties to even), as `np.int32(np.round(x))`. */
-const npRound = pythonRound;
 
 /** Every size decision and the intrinsics through the steps, for an input of `width` x `height` with `K`. */
 export function planDatasetPreprocess(
@@ -74,8 +67,8 @@ export function planDatasetPreprocess(
     throw new DatasetPreprocessError('dataset preprocessing needs a finite 3x3 K');
   }
   // 1. principal-point crop.
-  const cx = npRound(K[0][2]);
-  const cy = npRound(K[1][2]);
+  const cx = roundHalfEven(K[0][2]);
+  const cy = roundHalfEven(K[1][2]);
   const mx = Math.min(cx, width - cx);
   const my = Math.min(cy, height - cy);
   if (!(mx > 0 && my > 0)) {
@@ -102,8 +95,8 @@ export function planDatasetPreprocess(
   const k2 = cropMatrix(k1, [w1, h1], [rw, rh], scale);
   // 4. centre crop: intrinsics2 = camera_matrix_of_crop(K2, (rw, rh), target), bbox from the principal points.
   const k3 = cropMatrix(k2, [rw, rh], target, 1);
-  const cropLeft = npRound(k2[0][2] - k3[0][2]);
-  const cropTop = npRound(k2[1][2] - k3[1][2]);
+  const cropLeft = roundHalfEven(k2[0][2] - k3[0][2]);
+  const cropTop = roundHalfEven(k2[1][2] - k3[1][2]);
   if (cropLeft < 0 || cropTop < 0 || cropLeft + target[0] > rw || cropTop + target[1] > rh) {
     throw new DatasetPreprocessError(
       `internal: crop ${cropLeft},${cropTop} ${target[0]}x${target[1]} outside ${rw}x${rh}`,
@@ -152,16 +145,6 @@ function cropMatrix(
   return out;
 }
 
-function cropPixels(src: Pixels8, left: number, top: number, w: number, h: number): Pixels8 {
-  const ch = src.channels;
-  const out = new Uint8Array(w * h * ch);
-  for (let y = 0; y < h; y++) {
-    const start = ((y + top) * src.width + left) * ch;
-    out.set(src.data.subarray(start, start + w * ch), y * w * ch);
-  }
-  return { data: out, width: w, height: h, channels: ch };
-}
-
 /** Steps 1-4 on pixels: the 8-bit RGB image the reference normalises, and the plan. */
 export function datasetPreprocessToPixels(
   px: DecodedPixels,
@@ -171,8 +154,7 @@ export function datasetPreprocessToPixels(
   const plan = planDatasetPreprocess(px.width, px.height, K, resolution);
   const [l, t, r, b] = plan.principalCrop;
   const cropped = cropPixels(toRgb(px), l, t, r - l, b - t);
-  const resized = pilResize(cropped, plan.resizeWidth, plan.resizeHeight, 'lanczos');
-  return { pixels: cropPixels(resized, plan.cropLeft, plan.cropTop, plan.width, plan.height), plan };
+  return { pixels: resizeThenCrop(cropped, plan, 'lanczos'), plan };
 }
 
 /** The evaluation input tensor of one view, with the intrinsics that go with it. */

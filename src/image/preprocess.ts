@@ -10,8 +10,10 @@
  * - ToTensor (/255) then Normalize(0.5, 0.5), in float32 as torch does.
  * Python's `round` (half to even) is used wherever the reference calls it.
  */
-import { pilResize, type PilFilter, type Pixels8 } from './pil-resample.ts';
+import { roundHalfEven } from '../common/round-half-even.ts';
+import type { PilFilter, Pixels8 } from './pil-resample.ts';
 import { ImageDecodeError } from './image-errors.ts';
+import { resizeThenCrop, type ResizeCropPlan } from './resize-crop.ts';
 
 export type PreprocessMode = 224 | 512;
 
@@ -35,29 +37,12 @@ export interface PreprocessedImage {
   width: number;
 }
 
-/** Every size decision of `load_images` for one input size; no pixels needed. */
-export interface PreprocessPlan {
+/** Every size decision of `load_images` for one input size; no pixels needed (the crop: PIL's box after its rounding). */
+export interface PreprocessPlan extends ResizeCropPlan {
   mode: PreprocessMode;
   inputWidth: number;
   inputHeight: number;
   filter: PilFilter;
-  resizeWidth: number;
-  resizeHeight: number;
-  /** Crop in resized-image pixels (PIL's box after its rounding). */
-  cropLeft: number;
-  cropTop: number;
-  /** Output size: the tensor is [1, 3, height, width]. */
-  width: number;
-  height: number;
-}
-
-/** Python 3 `round(x)` for finite non-negative-or-negative floats: nearest integer, ties to even. */
-export function pythonRound(x: number): number {
-  const f = Math.floor(x);
-  const d = x - f;
-  if (d > 0.5) return f + 1;
-  if (d < 0.5) return f;
-  return f % 2 === 0 ? f : f + 1;
 }
 
 /** Largest resized image we agree to build (guards absurd aspect ratios in 224 mode). */
@@ -70,11 +55,11 @@ export function planPreprocess(width: number, height: number, mode: PreprocessMo
   }
   if (mode !== 224 && mode !== 512)
     throw new RangeError(`planPreprocess: mode must be 224 or 512, got ${String(mode)}`);
-  const longEdge = mode === 224 ? pythonRound(224 * Math.max(width / height, height / width)) : 512;
+  const longEdge = mode === 224 ? roundHalfEven(224 * Math.max(width / height, height / width)) : 512;
   const s = Math.max(width, height);
   const filter: PilFilter = s > longEdge ? 'lanczos' : 'bicubic';
-  const resizeWidth = pythonRound((width * longEdge) / s);
-  const resizeHeight = pythonRound((height * longEdge) / s);
+  const resizeWidth = roundHalfEven((width * longEdge) / s);
+  const resizeHeight = roundHalfEven((height * longEdge) / s);
   const cx = Math.floor(resizeWidth / 2);
   const cy = Math.floor(resizeHeight / 2);
   let box: [number, number, number, number];
@@ -87,7 +72,7 @@ export function planPreprocess(width: number, height: number, mode: PreprocessMo
     if (resizeWidth === resizeHeight) halfh = (3 * halfw) / 4;
     box = [cx - halfw, cy - halfh, cx + halfw, cy + halfh];
   }
-  const [x0, y0, x1, y1] = box.map(pythonRound);
+  const [x0, y0, x1, y1] = box.map(roundHalfEven);
   const outW = x1 - x0;
   const outH = y1 - y0;
   if (outW < 16 || outH < 16 || resizeWidth * resizeHeight > MAX_RESIZED_PIXELS) {
@@ -144,13 +129,7 @@ const LEVEL_TO_VALUE = (() => {
 /** Resize + crop only: the 8-bit RGB image the reference normalises (useful for previews and tests). */
 export function preprocessToPixels(px: DecodedPixels, mode: PreprocessMode): { pixels: Pixels8; plan: PreprocessPlan } {
   const plan = planPreprocess(px.fullWidth ?? px.width, px.fullHeight ?? px.height, mode, px.name);
-  const resized = pilResize(toRgb(px), plan.resizeWidth, plan.resizeHeight, plan.filter);
-  const out = new Uint8Array(plan.width * plan.height * 3);
-  for (let y = 0; y < plan.height; y++) {
-    const start = ((y + plan.cropTop) * resized.width + plan.cropLeft) * 3;
-    out.set(resized.data.subarray(start, start + plan.width * 3), y * plan.width * 3);
-  }
-  return { pixels: { data: out, width: plan.width, height: plan.height, channels: 3 }, plan };
+  return { pixels: resizeThenCrop(toRgb(px), plan, plan.filter), plan };
 }
 
 /** ToTensor + Normalize(0.5, 0.5) of 8-bit RGB pixels: [1, 3, H, W] float32 in [-1, 1] (also used by preprocess-dataset.ts). */

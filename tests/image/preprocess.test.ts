@@ -11,9 +11,9 @@ import {
   preprocessImage,
   preprocessOutputShape,
   preprocessToPixels,
-  pythonRound,
   type PreprocessMode,
 } from '../../src/image/preprocess.ts';
+import { roundHalfEven } from '../../src/common/round-half-even.ts';
 import { readNpy } from '../support/npy.ts';
 import { smallModelDir } from '../support/paths.ts';
 import { LEVEL, levelStats, PREPROCESS_GOLDEN_CASES } from '../support/preprocess-golden.ts';
@@ -67,7 +67,7 @@ describe('output shapes of load_images', () => {
   });
 
   it('uses Python rounding (ties to even)', () => {
-    expect([0.5, 1.5, 2.5, 3.5, 2.4999, 2.5001].map(pythonRound)).toEqual([0, 2, 2, 4, 2, 3]);
+    expect([0.5, 1.5, 2.5, 3.5, 2.4999, 2.5001].map(roundHalfEven)).toEqual([0, 2, 2, 4, 2, 3]);
     // A tie in the per-axis size: 1024x1000 at 512 gives a height of 1000 * 512 / 1024 = 500 exactly, and
     // 2048x1001 gives 250.25 -> 250; 1024x1001 -> 500.5 -> 500 (Python) where Math.round would give 501.
     expect(planPreprocess(1024, 1001, 512).resizeHeight).toBe(500);
