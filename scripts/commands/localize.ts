@@ -14,7 +14,6 @@ import {
   type FrameLocalization,
   type LocalizeProgress,
 } from '../../src/pipeline/localize.ts';
-import { Reloc3r } from '../../src/node.ts';
 import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import {
   DTYPE_HELP,
@@ -25,7 +24,6 @@ import {
   MODEL_OPTION,
   parseDtype,
   parseRuntime,
-  deviceForRuntime,
   parseKeyframesOption,
   parseRes,
   parseThreads,
@@ -39,7 +37,7 @@ import {
   THREADS_OPTION,
   type KeyframeRef,
 } from '../cli-options.ts';
-import { loadProgressPrinter } from '../progress.ts';
+import { loadModelForCommand } from '../load-model.ts';
 import { openFrameInput, type FrameInput } from '../video-frames-node.ts';
 
 const usage = `reloc3r localize FRAMES_DIR_OR_VIDEO --model PATH_OR_URL [--res 224|512] [--keyframes first,last|I,J]
@@ -271,13 +269,7 @@ export const command: CliCommand = {
         );
       }
       const keyframes = keyframesOf(values.keyframes, keyframeRefs, input.frames.length);
-      const reloc3r = await Reloc3r.load(model, {
-        device: deviceForRuntime(runtime),
-        dtype,
-        threads: numThreads,
-        onProgress: loadProgressPrinter(),
-      });
-      for (const notice of reloc3r.info.notices) log(notice);
+      const reloc3r = await loadModelForCommand(model, { runtime, dtype, threads: numThreads });
       const sizes = new Map<number, [number, number]>();
       const what =
         input.kind === 'video'

@@ -1,5 +1,5 @@
-import { Reloc3r, summarizePose } from '../../src/node.ts';
-import { CliError, log, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
+import { summarizePose } from '../../src/node.ts';
+import { CliError, parseCommandArgs, writeJson, type CliCommand } from '../cli-support.ts';
 import {
   DTYPE_HELP,
   DTYPE_OPTION,
@@ -8,7 +8,6 @@ import {
   MODEL_OPTION,
   parseDtype,
   parseRuntime,
-  deviceForRuntime,
   parseRes,
   parseThreads,
   requireModel,
@@ -19,7 +18,7 @@ import {
   THREADS_HELP,
   THREADS_OPTION,
 } from '../cli-options.ts';
-import { loadProgressPrinter } from '../progress.ts';
+import { loadModelForCommand } from '../load-model.ts';
 
 const usage = `reloc3r pose IMG1 IMG2 --model PATH_OR_URL [--res 224|512] [--dtype fp32|fp16|q8] [--runtime node|web]
        [--threads N] [--json]
@@ -67,13 +66,7 @@ export const command: CliCommand = {
     const numThreads = parseThreads(values.threads);
 
     const tStart = performance.now();
-    const reloc3r = await Reloc3r.load(model, {
-      device: deviceForRuntime(runtime),
-      dtype,
-      threads: numThreads,
-      onProgress: loadProgressPrinter(),
-    });
-    for (const notice of reloc3r.info.notices) log(notice);
+    const reloc3r = await loadModelForCommand(model, { runtime, dtype, threads: numThreads });
     const info = reloc3r.info;
     try {
       const result = await reloc3r.relativePose(positionals[0], positionals[1], { resolution });
