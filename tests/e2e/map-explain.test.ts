@@ -149,7 +149,10 @@ describe('map mode Explain (8 TUM frames, 3 queries, top 3, robust, small golden
     expect(await card().getByTestId('explain-rays').locator('caption').textContent()).toMatch(/database’s frame/);
     expect(await card().getByTestId('explain-rotation').count()).toBe(K);
     expect(await card().getByTestId('explain-median').textContent()).toMatch(/^[\d.]+° about \[/);
-    await saveScreenshot(p.locator('#panel-map main'), 'map-explainer');
+    // The table's Time column is wall-clock time of this run.
+    await saveScreenshot(p.locator('#panel-map main'), 'map-explainer', [
+      p.getByTestId('map-result-row').locator('td:last-child'),
+    ]);
   });
 
   it('the app’s heads are the CLI’s: same database images and inliers, centre within 1e-6 m of reloc3r visloc --runtime web --json', async () => {

@@ -9,13 +9,26 @@ import { afterEach, describe, expect, it, vi } from 'vitest';
 import { repoRoot } from '../support/paths.ts';
 import { README_SCREENSHOT_DIR, saveScreenshot, screenshotDir } from './support/screenshots.ts';
 
-/** A stand-in for a Playwright locator that records where it was asked to write. */
-function recordingLocator(paths: string[]): Locator {
-  const screenshot = (options: { path: string }) => {
+/** A stand-in for a Playwright locator that records where it was asked to write (and, in `steps`, the order). */
+function recordingLocator(paths: string[], steps: string[] = []): Locator {
+  const screenshot = (options: { path: string; mask: Locator[]; maskColor: string }) => {
+    steps.push(`screenshot with ${options.mask.length} masked, ${options.maskColor}`);
     paths.push(options.path);
     return Promise.resolve(Buffer.from('png'));
   };
-  return { screenshot } as unknown as Locator;
+  const page = () => ({
+    mouse: {
+      move: (x: number, y: number) => {
+        steps.push(`mouse to (${x}, ${y})`);
+        return Promise.resolve();
+      },
+    },
+    evaluate: () => {
+      steps.push('scroll to the top, two frames');
+      return Promise.resolve();
+    },
+  });
+  return { screenshot, page } as unknown as Locator;
 }
 
 afterEach(() => {
@@ -42,5 +55,12 @@ describe('e2e screenshots', () => {
     const paths: string[] = [];
     await saveScreenshot(recordingLocator(paths), 'map-explainer');
     expect(paths).toEqual([join(repoRoot, 'docs', 'screenshots', 'map-explainer.png')]);
+  });
+
+  it('park the mouse, start from the top of the page and paint the run-dependent parts over in the line grey', async () => {
+    const steps: string[] = [];
+    const timing = {} as Locator;
+    await saveScreenshot(recordingLocator([], steps), 'probe', [timing, timing]);
+    expect(steps).toEqual(['mouse to (0, 0)', 'scroll to the top, two frames', 'screenshot with 2 masked, #2a2f3a']);
   });
 });

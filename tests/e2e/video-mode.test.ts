@@ -379,7 +379,8 @@ describe('video mode (apple.mp4, small golden checkpoint, 224, WASM)', () => {
       .toBeGreaterThan(50);
     await p.getByLabel('Show rays in 3D', { exact: true }).check();
     await p.waitForTimeout(200);
-    await saveScreenshot(p.locator('#panel-video main'), 'video-explainer');
+    // The rate (frames/s, ms per query) is wall-clock time of this run.
+    await saveScreenshot(p.locator('#panel-video main'), 'video-explainer', [p.getByTestId('poses-rate')]);
   });
 
   it('the playground: keyboard and pointer (touch) move the query; the baseline flags it as degenerate', async () => {

@@ -35,7 +35,30 @@ export function screenshotDir(): string {
   return tempDir;
 }
 
-/** Screenshot of `target` as `<name>.png` in screenshotDir(); returns the PNG's bytes. */
-export async function saveScreenshot(target: Locator, name: string): Promise<Buffer> {
-  return target.screenshot({ path: join(screenshotDir(), `${name}.png`), animations: 'disabled' });
+/** A masked box is painted in the app's line grey (--line): visibly blanked, without Playwright's default pink. */
+export const SCREENSHOT_MASK_COLOR = '#2a2f3a';
+
+/**
+ * Screenshot of `target` as `<name>.png` in screenshotDir(); returns the PNG's bytes. It starts from the same page
+ * state whatever the test did before: the mouse parked at the page's top-left corner (no hover left on what was
+ * last clicked), the page scrolled to its top (a selection scrolls its strip item into view), two frames let
+ * through. `runDependent` lists what differs between runs of the same inputs (wall-clock timings): it is painted
+ * over in the picture only; the page itself is untouched.
+ */
+export async function saveScreenshot(target: Locator, name: string, runDependent: Locator[] = []): Promise<Buffer> {
+  const page = target.page();
+  await page.mouse.move(0, 0);
+  await page.evaluate(
+    () =>
+      new Promise<void>((resolve) => {
+        window.scrollTo(0, 0);
+        requestAnimationFrame(() => requestAnimationFrame(() => resolve()));
+      }),
+  );
+  return target.screenshot({
+    path: join(screenshotDir(), `${name}.png`),
+    animations: 'disabled',
+    mask: runDependent,
+    maskColor: SCREENSHOT_MASK_COLOR,
+  });
 }
