@@ -4,15 +4,14 @@
  * computed here from the shown T_1from2 (independent maths in this file), the depth slider moves the 3D point
  * along the back-projected ray with its image staying on the line, the head toggle switches to inv(T_2from1),
  * the GT errors equal the CLI's `reloc3r explain --gt`, keyboard (arrows) and touch pointer events move the
- * probe, no console errors. Writes the README screenshots of each view to docs/screenshots/.
+ * probe, no console errors. Takes the README screenshots of each view (support/screenshots.ts).
  */
-import { execFile } from 'node:child_process';
 import { join } from 'node:path';
-import { promisify } from 'node:util';
 import { afterAll, beforeAll, describe, expect, it } from 'vitest';
-import { repoRoot, smallModelDir } from '../support/paths.ts';
+import { repoRoot } from '../support/paths.ts';
 import { buildAndServe, launch, type BuiltApp, type Session } from './support/app-harness.ts';
-import { goldenCheckpoint } from './support/fixtures.ts';
+import { cliExplainExamplePair, openGoldenCheckpoint } from './support/fixtures.ts';
+import { saveScreenshot } from './support/screenshots.ts';
 
 interface ExplainShown {
   probe: {
@@ -31,9 +30,6 @@ interface ExplainShown {
 const K = { fx: 535.4, fy: 539.2, cx: 320.1, cy: 247.6 };
 const W = 640;
 const H = 480;
-const examples = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'].map((n) =>
-  join(repoRoot, 'public/examples', n),
-);
 
 let app: BuiltApp;
 let session: Session;
@@ -78,38 +74,19 @@ async function clickPhotoPixel(image: number, x: number, y: number): Promise<voi
 }
 
 beforeAll(async () => {
-  const cliRun = promisify(execFile)(
-    process.execPath,
-    [
-      join(repoRoot, 'bin/reloc3r.mjs'),
-      'explain',
-      ...examples,
-      '--model',
-      smallModelDir,
-      '--res',
-      '224',
-      '--intrinsics',
-      `${K.fx},${K.fy},${K.cx},${K.cy}`,
-      '--gt',
-      join(repoRoot, 'public/examples/tum-fr3-long-office-gt.json'),
-      '--json',
-    ],
-    { cwd: repoRoot, maxBuffer: 1 << 22 },
-  ).then((r) => JSON.parse(r.stdout) as typeof cli);
+  const cliRun = cliExplainExamplePair(
+    '--intrinsics',
+    `${K.fx},${K.fy},${K.cx},${K.cy}`,
+    '--gt',
+    join(repoRoot, 'public/examples/tum-fr3-long-office-gt.json'),
+    '--json',
+  ).then((stdout) => JSON.parse(stdout) as typeof cli);
   [app, cli] = await Promise.all([buildAndServe(), cliRun]);
   session = await launch({ viewport: { width: 1360, height: 1000 } });
   const p = page();
   await p.goto(app.url);
   await p.waitForSelector('#app[data-ready="true"]');
-  await p.getByRole('radio', { name: /Local checkpoint file/ }).check();
-  await p.getByLabel('Checkpoint file', { exact: true }).setInputFiles(goldenCheckpoint);
-  await p.waitForFunction(
-    () => document.querySelector('[data-testid=model-status]')?.textContent?.includes('ready'),
-    null,
-    {
-      timeout: 120_000,
-    },
-  );
+  await openGoldenCheckpoint(p, 120_000);
   await p.getByRole('button', { name: 'Use example pair' }).click();
   await p.waitForFunction(
     () => (document.querySelector('[data-testid=image-slot-2]')?.textContent ?? '').includes('640×480'),
@@ -158,9 +135,7 @@ describe('Explain on the example pair', () => {
       expect(onBorder).toBeLessThan(1e-6);
     }
     expect(s.probe!.gtSegment).not.toBeNull();
-    await page()
-      .getByTestId('explain-image-1')
-      .screenshot({ path: join(repoRoot, 'docs/screenshots/explain-image-1.png') });
+    await saveScreenshot(page().getByTestId('explain-image-1'), 'explain-image-1');
   });
 
   it('the depth slider moves the 3D point along the ray and its image along the line (keyboard on the slider)', async () => {
@@ -184,7 +159,7 @@ describe('Explain on the example pair', () => {
     // The 3D view redrew (the point moved).
     const img1 = await shot();
     expect(img1.equals(img0)).toBe(false);
-    await p.getByTestId('explain-scene').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-3d.png') });
+    await saveScreenshot(p.getByTestId('explain-scene'), 'explain-3d');
   });
 
   it('GT errors shown equal the CLI explain --gt errors', async () => {
@@ -248,11 +223,11 @@ describe('Explain on the example pair', () => {
     await p.getByTestId('perturb-slider').focus();
     for (let k = 0; k < 20; k++) await p.keyboard.press('ArrowRight');
     expect(await angle()).not.toBe(a0);
-    await p.getByTestId('stepper').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-stepper.png') });
+    await saveScreenshot(p.getByTestId('stepper'), 'explain-stepper');
     await p.getByRole('radio', { name: /three\.js \(x right, y up/ }).check();
     expect(await p.getByTestId('conventions').textContent()).toContain('three.js camera axes');
-    await p.getByTestId('conventions').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-conventions.png') });
-    await p.getByTestId('gt-card').screenshot({ path: join(repoRoot, 'docs/screenshots/explain-ground-truth.png') });
+    await saveScreenshot(p.getByTestId('conventions'), 'explain-conventions');
+    await saveScreenshot(p.getByTestId('gt-card'), 'explain-ground-truth');
     expect(session.consoleErrors).toEqual([]);
   });
 });

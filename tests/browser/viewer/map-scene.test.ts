@@ -90,7 +90,47 @@ describe('MapScene selection and motion overlay in WebGL (SwiftShader)', () => {
     scene.clearQueries();
     expect(scene.motionOverlay).toBeNull();
     expect(scene.selectedIndex).toBeNull();
+    // A pose that is not a finite 4x4 is refused and leaves nothing in the scene (nothing new reaches the GPU).
+    scene.addQuery({ index: 0, camToWorld: queries[0], database: [0] });
+    scene.renderNow();
+    const held = scene.info();
+    const nan = queries[1].map((r, i) => (i === 0 ? [Number.NaN, ...r.slice(1)] : r));
+    expect(() => scene.addQuery({ index: 1, camToWorld: nan, database: [0] })).toThrow(/non-finite/);
+    expect(() => scene.addQuery({ index: 2, camToWorld: [[1]] as unknown as Mat4Rows, database: [0] })).toThrow();
+    scene.renderNow();
+    expect(scene.queryCount).toBe(1);
+    expect([scene.info().geometries, scene.info().textures]).toEqual([held.geometries, held.textures]);
     scene.dispose();
     expect(() => scene.selectQuery(0)).toThrow(/MapScene was disposed/);
+  });
+
+  it('re-frames on each change until the user drags the view; resetView re-frames again; dispose stops picking', async () => {
+    const selected: number[] = [];
+    const c = mountCanvas(360, 270);
+    const scene = new MapScene(c, { frustumScale: 0.25, onSelect: (i) => selected.push(i) });
+    scene.setDatabase(database);
+    scene.addQuery({ index: 0, camToWorld: queries[0], database: [0] });
+    scene.renderNow();
+    const framedOne = scene.screenPositionOf(0)!;
+    scene.addQuery({ index: 1, camToWorld: pose(6, 3), database: [1] }); // far away: the auto-frame zooms out
+    scene.renderNow();
+    const framedTwo = scene.screenPositionOf(0)!;
+    expect(Math.hypot(framedTwo.x - framedOne.x, framedTwo.y - framedOne.y)).toBeGreaterThan(5);
+    await userEvent.dragAndDrop(c, c, { sourcePosition: { x: 40, y: 40 }, targetPosition: { x: 120, y: 60 } });
+    scene.renderNow();
+    const moved = scene.screenPositionOf(0)!;
+    expect(Math.hypot(moved.x - framedTwo.x, moved.y - framedTwo.y)).toBeGreaterThan(5);
+    scene.addQuery({ index: 2, camToWorld: pose(-6, -3), database: [2] });
+    scene.renderNow();
+    expect(scene.screenPositionOf(0)).toEqual(moved); // the user's view wins
+    scene.resetView();
+    scene.renderNow();
+    const reframed = scene.screenPositionOf(0)!;
+    expect(Math.hypot(reframed.x - moved.x, reframed.y - moved.y)).toBeGreaterThan(5);
+    scene.dispose();
+    expect(scene.screenPositionOf(0)).toBeNull();
+    expect(scene.queryAt(reframed.x, reframed.y)).toBeNull();
+    await userEvent.click(c, { position: reframed });
+    expect(selected).toEqual([]);
   });
 });
