@@ -80,7 +80,7 @@ function snapshot(root: number, what: string): ProbeSnapshot {
 export function probeTree(root: number, intervalMs = 250): TreeProbe {
   const marks: ProbeSnapshot[] = [snapshot(root, 'idle page')];
   let peak = marks[0];
-  let phase = 'idle page';
+  let phase = 'after idle page';
   const sample = (): void => {
     const s = snapshot(root, `peak (during: ${phase})`);
     if (s.totalMb > peak.totalMb) peak = s;
