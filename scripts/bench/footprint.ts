@@ -5,7 +5,7 @@
  * ratio to onnxruntime-node comes from two runs side by side in one invocation. Reports session creation, the
  * pair, Chromium's process-tree peak PSS and Node's peak RSS. One process at a time (Chromium up to ~5 GB).
  */
-import { existsSync, mkdirSync, writeFileSync } from 'node:fs';
+import { existsSync, mkdirSync, rmSync, writeFileSync } from 'node:fs';
 import { tmpdir } from 'node:os';
 import { dirname, join, resolve } from 'node:path';
 import { fileURLToPath } from 'node:url';
@@ -35,7 +35,6 @@ interface Variant {
   encoderParts?: number;
   weightsReading?: BenchConfig['weightsReading'];
   ortBuild?: BenchConfig['ortBuild'];
-  concurrentReads?: number;
   /** false: no OrtRuntime.prepare (ORT starts inside the first session's creation). */
   prepare?: boolean;
   /** Chromium reads the file from OPFS (copied there once, a persistent profile), as the app its cached file. */
@@ -88,12 +87,14 @@ const VARIANTS: Record<string, Variant> = {
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'default',
+    weightsReading: 'staged',
   },
   'ranges-split2-cpu': {
     what: 'ranges, encoder as 2 sessions, on the CPU-only build (onnxruntime-web/wasm)',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu-noprepare': {
     what: 'OPFS file, encoder as 2 sessions, CPU-only build, ORT started by the first session (no OrtRuntime.prepare)',
@@ -102,22 +103,7 @@ const VARIANTS: Record<string, Variant> = {
     ortBuild: 'cpu',
     opfs: true,
     prepare: false,
-  },
-  'opfs-split2-cpu-reads1': {
-    what: 'OPFS file, encoder as 2 sessions, CPU-only build, one 64 MiB Blob piece read at a time',
-    loading: 'app',
-    encoderParts: 2,
-    ortBuild: 'cpu',
-    opfs: true,
-    concurrentReads: 1,
-  },
-  'opfs-split2-cpu-reads4': {
-    what: 'OPFS file, encoder as 2 sessions, CPU-only build, four 64 MiB Blob pieces in flight',
-    loading: 'app',
-    encoderParts: 2,
-    ortBuild: 'cpu',
-    opfs: true,
-    concurrentReads: 4,
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu-basic': {
     what: "OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation 'basic'",
@@ -126,6 +112,7 @@ const VARIANTS: Record<string, Variant> = {
     ortBuild: 'cpu',
     memory: { optimization: 'basic' },
     opfs: true,
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu-noopt': {
     what: 'OPFS file, encoder as 2 sessions, CPU-only build, graph optimisation disabled',
@@ -134,20 +121,23 @@ const VARIANTS: Record<string, Variant> = {
     ortBuild: 'cpu',
     memory: { optimization: 'disabled' },
     opfs: true,
+    weightsReading: 'staged',
   },
   'opfs-split2-jsep': {
-    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, default (JSEP) build",
+    what: 'OPFS file, ranges staged from Blob slices, encoder as 2 sessions, default (JSEP) build',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'default',
     opfs: true,
+    weightsReading: 'staged',
   },
   'opfs-split2-cpu': {
-    what: "the app's path: Blob slices of the OPFS file, encoder as 2 sessions, CPU-only build",
+    what: 'OPFS file, ranges staged from Blob slices, encoder as 2 sessions, CPU-only build',
     loading: 'app',
     encoderParts: 2,
     ortBuild: 'cpu',
     opfs: true,
+    weightsReading: 'staged',
   },
   'ranges-split3': {
     what: 'ranges staged, encoder as 3 sessions (8 blocks each) created one after the other',
@@ -166,6 +156,13 @@ const VARIANTS: Record<string, Variant> = {
     loading: 'app',
     encoderParts: 2,
     weightsReading: 'on-demand',
+  },
+  'on-demand-split2-jsep': {
+    what: "on-demand, encoder as 2 sessions, on onnxruntime-web's default build (JSEP WASM)",
+    loading: 'app',
+    encoderParts: 2,
+    weightsReading: 'on-demand',
+    ortBuild: 'default',
   },
   'on-demand-arena': {
     what: 'on-demand, encoder in one session, CPU arena + memory pattern on',
@@ -358,6 +355,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
     if (mark && probe) probe.mark(mark[1]);
     log(line);
   });
+  const profileDir = join(dir, 'chromium-profile');
   const images = IMAGES.map((f) => join(repoRoot, 'public/examples', f));
   const rows: Row[] = [];
   try {
@@ -408,7 +406,6 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
         ...(values.probe ? { memoryProbe: true } : {}),
         ...(spec.ortBuild ? { ortBuild: spec.ortBuild } : {}),
         ...(spec.prepare === false ? { prepare: false } : {}),
-        ...(spec.concurrentReads ? { concurrentReads: spec.concurrentReads } : {}),
         trace: values['ort-log'] ? 'ort-log' : 'steps',
       };
       probe = null;
@@ -419,7 +416,7 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
             config,
             weights: file,
             modelLabel: `random full-size ${v.weights}`,
-            ...(opfs ? { weightsFrom: 'opfs' as const, profileDir: join(dir, 'chromium-profile') } : {}),
+            ...(opfs ? { weightsFrom: 'opfs' as const, profileDir } : {}),
             onBrowser: (pid) => {
               if (values.probe) probe = probeTree(pid);
             },
@@ -450,6 +447,8 @@ export async function runBenchFootprint(argv: string[]): Promise<number> {
     }
   } finally {
     await host.close();
+    // The server's port, hence the origin and its OPFS copy, is new each run: keep no 1.7 GB copies behind.
+    rmSync(profileDir, { recursive: true, force: true });
   }
   const header =
     `Machine: ${machineLine(machine)}; load average at start ${machine.loadAverage}. ` +

@@ -162,12 +162,12 @@ Its random checkpoints (fp32, fp16, q8) go into --dir.
                     sessions), ranges-split2-jsep / ranges-split2-cpu (on onnxruntime-web's default JSEP
                     build / its CPU-only build), opfs-split2-cpu-basic / -noopt (OPFS, CPU-only
                     build, graph optimisation 'basic' / disabled), opfs-split2-cpu-noprepare (ORT not
-                    started ahead of the first session), opfs-split2-cpu-reads1 / -reads4 (1 or 4
-                    Blob pieces in flight), opfs-split2-jsep / opfs-split2-cpu
-                    (Chromium reads the file from OPFS, as the app its cache: copied once into a profile
-                    kept in --dir/chromium-profile); on-demand / on-demand-split2 / on-demand-arena (ORT
-                    reads each tensor as it creates a session, the app's path; the ranges* variants
-                    stage each session's ranges in JS buffers first, the earlier path)
+                    started ahead of the first session), opfs-split2-jsep / opfs-split2-cpu
+                    (Chromium reads the file from OPFS, as the app its cache: copied once per run into
+                    a profile in --dir/chromium-profile, removed at the end); on-demand /
+                    on-demand-split2 / -split2-jsep / on-demand-arena (ORT reads each tensor as it creates a session,
+                    the app's path; the ranges* variants stage each session's ranges in JS buffers
+                    first, the earlier path)
                                                             default url-whole-file,ranges,ranges@q8
   --source S        opfs | url: every variant reads the file from an OPFS copy / by Range requests
                     (unset: each variant's own)

@@ -51,7 +51,6 @@ function sourceOf(weights: BenchWeights, size: number): ByteSource | SyncByteSou
 const staged = (source: ByteSource): ByteSource => ({
   size: source.size,
   read: (o, l) => source.read(o, l),
-  ...(source.concurrentReads ? { concurrentReads: source.concurrentReads } : {}),
 });
 
 async function indexOf(weights: BenchWeights, size: number): Promise<WeightIndex> {
@@ -98,9 +97,7 @@ async function runJob(job: BenchJob): Promise<void> {
     const appSource = wholeFile
       ? null
       : m.weights.kind === 'blob'
-        ? config.concurrentReads
-          ? blobSource(m.weights.blob, { concurrentReads: config.concurrentReads })
-          : weightsSource(m.weights.blob)
+        ? weightsSource(m.weights.blob)
         : sourceOf(m.weights, m.weightsBytes);
     const ranges = appSource && config.weightsReading === 'staged' ? staged(appSource) : appSource;
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
