@@ -157,6 +157,13 @@ const VARIANTS: Record<string, Variant> = {
     encoderParts: 2,
     weightsReading: 'on-demand',
   },
+  'on-demand-sah-split2': {
+    what: 'on-demand, encoder as 2 sessions, read through OPFS access handles into one scratch buffer',
+    loading: 'app',
+    encoderParts: 2,
+    weightsReading: 'sync-access-handle',
+    opfs: true,
+  },
   'on-demand-split2-jsep': {
     what: "on-demand, encoder as 2 sessions, on onnxruntime-web's default build (JSEP WASM)",
     loading: 'app',

@@ -4,6 +4,7 @@
  * (graph building, layout planning, freeing the staged buffers).
  */
 import { type ByteSource, type SyncByteSource, canReadSync } from '../checkpoint/byte-source.ts';
+import { canReadSyncView, type ViewByteSource } from '../checkpoint/sync-access-source.ts';
 import type { OrtRuntime, PathLoadingRuntime } from '../model/runtime/types.ts';
 
 export interface SessionStartStep {
@@ -40,7 +41,7 @@ export class SessionStartTrace {
    * The source with its reads timed. A synchronous read is passed through untimed: onnxruntime-web calls it per
    * tensor inside InferenceSession.create (OnDemandBytes), so its time is part of 'ort-create'.
    */
-  source(source: ByteSource): ByteSource | SyncByteSource {
+  source(source: ByteSource): ByteSource | SyncByteSource | ViewByteSource {
     const read: ByteSource['read'] = (offset, length) =>
       this.timed(
         'read',
@@ -48,7 +49,9 @@ export class SessionStartTrace {
         (b) => b.byteLength,
       );
     if (!canReadSync(source)) return { size: source.size, read };
-    return { size: source.size, read, readSync: (offset, length) => source.readSync(offset, length) };
+    const readSync = (offset: number, length: number) => source.readSync(offset, length);
+    if (!canReadSyncView(source)) return { size: source.size, read, readSync };
+    return { size: source.size, read, readSync, readSyncView: (offset, length) => source.readSyncView(offset, length) };
   }
 
   runtime<R extends OrtRuntime>(runtime: R): R {

@@ -16,6 +16,7 @@ import type { AttentionKind, ComputeType } from './graph/layers.ts';
 import { type WeightLayoutKind, planWeightLayout } from './graph/initializers.ts';
 import { type RopeTables, ropeTables } from './rope.ts';
 import { type ByteSource, canReadSync, freeOwned, readOwned } from '../checkpoint/byte-source.ts';
+import { canReadSyncView } from '../checkpoint/sync-access-source.ts';
 import { OnDemandBytes } from './runtime/external-data-on-demand.ts';
 import { errorMessage } from '../common/error-message.ts';
 import type { WeightDtype } from '../checkpoint/dtypes.ts';
@@ -159,7 +160,9 @@ async function externalData(
     } else {
       if (kind !== 'ranges') throw new Error("weights given as a byte source need layout 'ranges'");
       if (runtime.readsExternalDataOnDemand && canReadSync(weights)) {
-        const bytes = new OnDemandBytes(e - s, (offset, length) => weights.readSync(s + offset, length));
+        const bytes = canReadSyncView(weights)
+          ? new OnDemandBytes(e - s, (offset, length) => weights.readSyncView(s + offset, length), true)
+          : new OnDemandBytes(e - s, (offset, length) => weights.readSync(s + offset, length));
         data.onDemand.push(bytes);
         data.entries.push({ path: part.path, data: bytes });
         continue;

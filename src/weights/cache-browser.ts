@@ -81,6 +81,17 @@ export class OpfsStore implements BlobStore {
     return { write: (b) => w.write(b as Uint8Array<ArrayBuffer>), close: () => w.close(), abort: () => w.abort() };
   }
 
+  /** The file handle at `path` (for synchronous access handles), or null. */
+  async fileHandle(path: string): Promise<FileSystemFileHandle | null> {
+    const parts = path.split('/');
+    const d = await this.dir(parts.slice(0, -1), false);
+    try {
+      return d ? await d.getFileHandle(parts[parts.length - 1]) : null;
+    } catch {
+      return null;
+    }
+  }
+
   async get(path: string): Promise<Blob | null> {
     const parts = path.split('/');
     const d = await this.dir(parts.slice(0, -1), false);
@@ -354,6 +365,26 @@ export class BrowserWeightsCache implements WeightsCache {
         `the cached ${manifest.weightsFile} of ${model} is incomplete; remove it and download again`,
       );
     return blob;
+  }
+
+  /**
+   * The OPFS file handles of the cached weights file of `model`, in order (its chunks, or the one file), which
+   * together hold weightsBlob's bytes; null with the Cache Storage backend or when a chunk is missing.
+   */
+  async weightsFileHandles(model: string): Promise<FileSystemFileHandle[] | null> {
+    if (!(this.store instanceof OpfsStore)) return null;
+    const manifest = await this.readManifest(model);
+    if (!manifest) return null;
+    const file = manifest.weightsFile;
+    const s = await this.readState(model, file);
+    const paths = s?.complete ? s.chunks.map((_, i) => chunkPath(model, file, i)) : [`${model}/${file}`];
+    const handles: FileSystemFileHandle[] = [];
+    for (const p of paths) {
+      const h = await this.store.fileHandle(p);
+      if (!h) return null;
+      handles.push(h);
+    }
+    return handles;
   }
 
   /**

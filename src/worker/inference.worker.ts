@@ -6,6 +6,7 @@
  * localize run, see localize-job.ts) are handled at once. Every failure becomes an `error`
  * message, uncaught ones included: the worker never dies silently.
  */
+import type { SyncReadPath } from '../checkpoint/sync-access-source.ts';
 import { CheckpointError } from '../model/checkpoint.ts';
 import { ConfigError } from '../model/config.ts';
 import { ImageDecodeError } from '../image/image-errors.ts';
@@ -31,6 +32,7 @@ import {
   ModelSourceError,
   resolveForLoad,
   encoderPartsFor,
+  openWeightsSource,
   weightsSource,
   ortBuildFor,
   type OrtBuild,
@@ -162,19 +164,26 @@ async function createModel(
   resolved: ResolvedCheckpoint,
   backend: RunBackend,
   dtype: DtypePreference,
-): Promise<Reloc3rModel> {
+): Promise<{ model: Reloc3rModel; weightsRead: SyncReadPath }> {
   const rt = await runtime(backend);
   rt.prepare?.(backend);
-  return Reloc3rModel.create({
-    runtime: rt,
-    config: resolved.config,
-    index: resolved.index,
-    // The probe session built later reads its ranges from the same Blob, which lives as long as the model.
-    weights: weightsSource(resolved.weights),
-    backend,
-    computeType: dtype === 'fp16' ? 'float16' : 'float32',
-    encoderParts: encoderPartsFor(backend, resolved.index, resolved.config.encDepth),
-  });
+  const opened = await openWeightsSource(resolved.weights, resolved.weightsHandles, resolved.index);
+  try {
+    const model = await Reloc3rModel.create({
+      runtime: rt,
+      config: resolved.config,
+      index: resolved.index,
+      weights: opened.source,
+      // The probe session built later reads its ranges from the same Blob, which lives as long as the model.
+      laterWeights: weightsSource(resolved.weights),
+      backend,
+      computeType: dtype === 'fp16' ? 'float16' : 'float32',
+      encoderParts: encoderPartsFor(backend, resolved.index, resolved.config.encDepth),
+    });
+    return { model, weightsRead: opened.path };
+  } finally {
+    opened.close();
+  }
 }
 
 async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<LoadedModelInfo> {
@@ -246,8 +255,9 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
     let reason = choice.reason;
     progress(id, 'sessions', `Creating ONNX Runtime sessions (${backend === 'webgpu' ? 'WebGPU' : 'WASM'}, ${dtype})…`);
     let model: Reloc3rModel;
+    let weightsRead: SyncReadPath;
     try {
-      model = await createModel(resolved, backend, dtype);
+      ({ model, weightsRead } = await createModel(resolved, backend, dtype));
     } catch (e) {
       if (backend !== 'webgpu' || e instanceof CheckpointError || e instanceof ConfigError) throw e;
       const upcast = resolved.fp16Copy
@@ -258,7 +268,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       backend = 'wasm';
       dtype = 'fp32';
       progress(id, 'sessions', 'WebGPU failed; creating ONNX Runtime sessions on WASM…');
-      model = await createModel(resolved, backend, dtype);
+      ({ model, weightsRead } = await createModel(resolved, backend, dtype));
     }
     if (ctx.signal.aborted) {
       await model.dispose();
@@ -283,6 +293,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       imageSize: resolved.imageSize,
       notices: resolved.notices,
       sessionMs: performance.now() - t0,
+      weightsRead,
       downloadedBytes: resolved.downloadedBytes,
       ...(resolved.fp16Copy ? { fp16Copy: resolved.fp16Copy.model } : {}),
       ...(resolved.copy?.kind === 'q8' ? { q8Copy: resolved.copy.model } : {}),

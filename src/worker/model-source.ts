@@ -20,6 +20,11 @@ import { ensureModel, loadCachedEntry, type CachedEntry, type ModelProgress } fr
 import { WeightsError } from '../weights/errors.ts';
 import { cacheFp16Copy, cacheQ8Copy, copyId, type CopyKind, isCopyOfCurrentSource } from '../weights/fp16-cache.ts';
 import { blobSource, type ByteSource } from '../checkpoint/byte-source.ts';
+import {
+  openSyncAccessSource,
+  type OpenedWeightsSource,
+  type SyncAccessFileLike,
+} from '../checkpoint/sync-access-source.ts';
 import { readWeightIndex } from '../checkpoint/read-weight-index.ts';
 import type { WeightIndex } from '../checkpoint/weight-index.ts';
 
@@ -40,6 +45,8 @@ export interface ResolvedCheckpoint {
   index: WeightIndex;
   /** The weights file; Reloc3rModel reads each session's ranges from it (weightsSource). */
   weights: Blob;
+  /** The OPFS files holding `weights` in order (the cache's chunks), for synchronous access handles; or null. */
+  weightsHandles: FileSystemFileHandle[] | null;
   weightsBytes: number;
   fromCache: boolean;
   origin: string;
@@ -87,15 +94,30 @@ export interface CatalogOptions {
 export interface CatalogCache extends WeightsCache {
   /** The cached weights file of `model` (disk-backed where the cache allows). */
   weightsBlob(model: string): Promise<Blob>;
+  /** The OPFS files that hold weightsBlob's bytes, in order, or null (not OPFS). */
+  weightsFileHandles?(model: string): Promise<FileSystemFileHandle[] | null>;
+}
+
+/** A Blob read by byte ranges (synchronously too in a worker, through FileReaderSync). */
+export function weightsSource(weights: Blob): ByteSource {
+  return blobSource(weights);
 }
 
 /**
  * What the app's worker and the bench page give Reloc3rModel.create as `weights`: the file read by byte ranges.
- * In the worker it also reads synchronously (FileReaderSync), so onnxruntime-web reads each tensor itself as it
- * creates a session (OnDemandBytes) and no session's weights are ever staged whole in JS memory.
+ * In the worker it also reads synchronously, so onnxruntime-web reads each tensor itself as it creates a session
+ * (OnDemandBytes) and no session's weights are ever staged whole in JS memory: with the OPFS files behind the Blob
+ * (`handles`) through access handles into one scratch buffer sized for the largest tensor, else FileReaderSync.
+ * The caller closes it once the sessions exist (and on errors): the handles lock the files; later reads (the
+ * probe session) then go through FileReaderSync.
  */
-export function weightsSource(weights: Blob): ByteSource {
-  return blobSource(weights);
+export async function openWeightsSource(
+  weights: Blob,
+  handles: readonly SyncAccessFileLike[] | null,
+  index: WeightIndex,
+): Promise<OpenedWeightsSource> {
+  const largest = Math.max(0, ...[...index.tensors.values()].map((t) => t.byteLength));
+  return openSyncAccessSource(weights, handles, largest);
 }
 
 /**
@@ -229,6 +251,7 @@ export async function resolveCatalogModel(
   const got = await ensureCatalogEntry(model, source, cache, options);
   const { config, configFrom } = configFromJson(got.entry.config);
   const weights = await cache.weightsBlob(got.id);
+  const weightsHandles = (await cache.weightsFileHandles?.(got.id)) ?? null;
   const notices = [...got.notices];
   if (configFrom === 'defaults')
     notices.push('the repo has no config.json: the official Reloc3r architecture is assumed');
@@ -240,6 +263,7 @@ export async function resolveCatalogModel(
     configFrom,
     index: got.entry.index,
     weights,
+    weightsHandles,
     weightsBytes: weights.size,
     fromCache: got.fromCache,
     origin: got.entry.manifest.source || modelBaseUrl(model, source),
@@ -351,6 +375,7 @@ export async function resolveLocalFiles(
     configFrom,
     index,
     weights: file,
+    weightsHandles: null,
     weightsBytes: file.size,
     fromCache: false,
     origin: [file.name, picked.config?.name].filter(Boolean).join(' + '),

@@ -25,6 +25,7 @@
  *
  * Everything here is structured-clonable plain data (File and ImageBitmap included; bitmaps are transferred).
  */
+import type { SyncReadPath } from '../checkpoint/sync-access-source.ts';
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import type { ImageErrorCode } from '../image/image-errors.ts';
 import type { FrameLocalization } from '../pipeline/localize.ts';
@@ -338,6 +339,8 @@ export interface LoadedModelInfo {
   /** Remarks for the user (legacy .pth used, default architecture assumed, ...). */
   notices: string[];
   sessionMs: number;
+  /** How the sessions read the weights: OPFS access handles (the cache's files) or FileReaderSync over a Blob. */
+  weightsRead?: SyncReadPath;
   /** Bytes downloaded by this load (0 on a cache hit). */
   downloadedBytes: number;
   /** Cache id of the half-size fp16 copy whose weights are loaded (fp16 catalog loads), when one is used. */

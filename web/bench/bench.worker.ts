@@ -14,7 +14,8 @@ import type { BenchJob, BenchStartTrace, BenchWeights, BenchWorkerEvent, BenchWo
 import { SessionStartTrace } from '../../src/bench/session-start.ts';
 import type { OrtRuntime } from '../../src/model/runtime/types.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
-import { encoderPartsFor, ortBuildFor, weightsSource } from '../../src/worker/model-source.ts';
+import { encoderPartsFor, openWeightsSource, ortBuildFor, weightsSource } from '../../src/worker/model-source.ts';
+import type { OpenedWeightsSource } from '../../src/checkpoint/sync-access-source.ts';
 import { probeWasmMemories, type WasmHeapProbe } from './memory-probe.ts';
 
 const scope = self as unknown as DedicatedWorkerGlobalScope;
@@ -73,6 +74,18 @@ async function ortRuntime(build: 'cpu' | 'default', threads: number, verbose: bo
     : (await import('../../src/model/runtime/ort-web.ts')).createOrtWebRuntime(options);
 }
 
+/** The OPFS file behind a File the page copied there (models.ts opfsCopyOf: `reloc3r-bench/<name>`), or null. */
+async function benchOpfsHandle(blob: Blob): Promise<FileSystemFileHandle[] | null> {
+  if (!(blob instanceof File)) return null;
+  try {
+    const dir = await (await navigator.storage.getDirectory()).getDirectoryHandle('reloc3r-bench');
+    const handle = await dir.getFileHandle(blob.name);
+    return (await handle.getFile()).size === blob.size ? [handle] : null;
+  } catch {
+    return null;
+  }
+}
+
 async function runJob(job: BenchJob): Promise<void> {
   const { config, model: m } = job;
   const partial: BackendBenchRun = {
@@ -89,19 +102,24 @@ async function runJob(job: BenchJob): Promise<void> {
     results: [],
   };
   let model: Reloc3rModel | null = null;
+  let opened: OpenedWeightsSource | null = null;
   const wholeFile = config.loading === 'url-whole-file';
   const url = m.weights.kind === 'url' ? m.weights.url : URL.createObjectURL(m.weights.blob);
   try {
     // The app's path: byte ranges of the file for each session (a Blob's slices, or Range requests for a URL:
     // headless contexts give OPFS too little quota to hold a copy of the file as the app's cache does).
-    const appSource = wholeFile
-      ? null
-      : m.weights.kind === 'blob'
-        ? weightsSource(m.weights.blob)
-        : sourceOf(m.weights, m.weightsBytes);
-    const ranges = appSource && config.weightsReading === 'staged' ? staged(appSource) : appSource;
     post({ type: 'status', message: `${config.label}: reading the tensor index` });
     const index = await indexOf(m.weights, m.weightsBytes);
+    if (!wholeFile && m.weights.kind === 'blob' && config.weightsReading === 'sync-access-handle')
+      opened = await openWeightsSource(m.weights.blob, await benchOpfsHandle(m.weights.blob), index);
+    const appSource = wholeFile
+      ? null
+      : opened
+        ? opened.source
+        : m.weights.kind === 'blob'
+          ? weightsSource(m.weights.blob)
+          : sourceOf(m.weights, m.weightsBytes);
+    const ranges = appSource && config.weightsReading === 'staged' ? staged(appSource) : appSource;
     if (config.memoryProbe) probe = probeWasmMemories();
     const ortBuild = config.ortBuild ?? ortBuildFor(config.backend);
     const ortLog = config.trace === 'ort-log' ? captureConsole() : null;
@@ -123,11 +141,14 @@ async function runJob(job: BenchJob): Promise<void> {
       encoderParts: config.encoderParts ?? (wholeFile ? 1 : encoderPartsFor(config.backend, index, m.config.encDepth)),
     });
     partial.sessionCreateMs = performance.now() - t0;
+    opened?.close();
     partial.weightDtypes = model.info.weightDtypes;
     const startTrace: BenchStartTrace | undefined = trace
       ? {
           summary: trace.summary(),
           ortBuild,
+          weightsRead: opened ? opened.path : null,
+          weightsReadFallback: opened?.fallbackReason ?? null,
           ortLog: (ortLog ?? []).map(([t, text]) => `${(t - trace.t0).toFixed(1)} ${text}`),
         }
       : undefined;
@@ -155,6 +176,7 @@ async function runJob(job: BenchJob): Promise<void> {
     post({ type: 'error', message: `${config.label}: ${errorMessage(e)}`, run: partial });
     await model?.dispose();
   } finally {
+    opened?.close();
     if (m.weights.kind === 'blob') URL.revokeObjectURL(url);
   }
 }

@@ -3,6 +3,7 @@
  * terminated, so every configuration starts from a fresh ORT instance (its own WASM thread count, no memory left
  * over from the one before).
  */
+import type { SyncReadPath } from '../../src/checkpoint/sync-access-source.ts';
 import type { BackendBenchRun, PairBenchProgress, PairRunTimings } from '../../src/bench/stages.ts';
 import type { Reloc3rConfig } from '../../src/model/config.ts';
 import type { SessionMemoryOptions } from '../../src/model/runtime/types.ts';
@@ -43,7 +44,7 @@ export interface BenchConfig {
    * 'on-demand' (the app's, unset): ORT reads each tensor from the source as it creates a session
    * (OnDemandBytes); 'staged': each session's ranges are first read into JS buffers (the earlier path).
    */
-  weightsReading?: 'on-demand' | 'staged';
+  weightsReading?: 'on-demand' | 'staged' | 'sync-access-handle';
   /** Report the wasm heap after each session and pair ('probe: ...' status lines; footprint --probe). */
   memoryProbe?: boolean;
   /** onnxruntime-web build of WASM sessions: 'cpu' (onnxruntime-web/wasm) or 'default' (JSEP); unset: the app's. */
@@ -59,6 +60,9 @@ export interface BenchStartTrace {
   summary: SessionStartSummary;
   /** The ORT build the sessions ran on. */
   ortBuild: 'cpu' | 'default';
+  /** How the synchronous reads went (null: none, staged or by URL), and why access handles were not used. */
+  weightsRead: SyncReadPath | null;
+  weightsReadFallback: string | null;
   /** ORT log lines, each `<ms since the trace began> <text>` ('ort-log' only). */
   ortLog: string[];
 }

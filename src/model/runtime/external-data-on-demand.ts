@@ -5,7 +5,9 @@
  * by path, and for each initializer checks `offset + length <= byteLength` and copies `subarray(offset, offset +
  * length)` into its heap synchronously on the calling thread. This Uint8Array has the part's byteLength but no
  * bytes of its own; subarray reads the range at that moment (a synchronous read: FileReaderSync in a worker), and
- * the previous range's buffer is freed first, so at most one tensor is ever staged in JS.
+ * the previous range's buffer is freed first, so at most one tensor is ever staged in JS. With `borrowed` reads
+ * (views of one reused scratch buffer, sync-access-source.ts) nothing is freed: ORT copies each range before it
+ * asks for the next.
  */
 import { freeOwned } from '../../checkpoint/byte-source.ts';
 
@@ -14,10 +16,14 @@ export class OnDemandBytes extends Uint8Array {
   /** The first read that failed (ORT only reports "failed to load external data"). */
   readError: unknown = null;
 
-  /** `read(offset, length)` returns a new buffer of exactly `length` bytes that only the caller holds. */
+  /**
+   * `read(offset, length)` returns exactly `length` bytes: a new buffer that only the caller holds, or with
+   * `borrowed` a view the reader reuses for its next read.
+   */
   constructor(
     size: number,
     private readonly readRange: (offset: number, length: number) => Uint8Array,
+    private readonly borrowed = false,
   ) {
     super(0);
     // An own property shadows the prototype's getter: ORT bounds-checks each initializer against it.
@@ -40,7 +46,7 @@ export class OnDemandBytes extends Uint8Array {
 
   /** Frees the last range read (ORT has copied it). */
   release(): void {
-    if (this.#last) freeOwned(this.#last);
+    if (this.#last && !this.borrowed) freeOwned(this.#last);
     this.#last = null;
   }
 }
