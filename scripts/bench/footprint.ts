@@ -164,6 +164,12 @@ const VARIANTS: Record<string, Variant> = {
     weightsReading: 'sync-access-handle',
     opfs: true,
   },
+  'on-demand-sah': {
+    what: "on-demand through OPFS access handles, the app's encoder sessions (fp32: 2, int8: 1)",
+    loading: 'app',
+    weightsReading: 'sync-access-handle',
+    opfs: true,
+  },
   'on-demand-split2-jsep': {
     what: "on-demand, encoder as 2 sessions, on onnxruntime-web's default build (JSEP WASM)",
     loading: 'app',
