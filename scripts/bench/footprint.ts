@@ -306,7 +306,12 @@ function markdown(rows: Row[], header: string): string {
     (['chromium', 'node', 'nodeWeb'] as const).flatMap((side) => {
       const m = r[side];
       if (!m) return [];
-      return ok(m) && m.startTrace ? [{ r, side, t: m.startTrace.summary }] : [];
+      if (!ok(m) || !m.startTrace) return [];
+      const how = 'weightsRead' in m.startTrace ? m.startTrace : null;
+      const read = how?.weightsRead
+        ? `${how.weightsRead}${how.weightsReadFallback ? ` (${how.weightsReadFallback})` : ''}`
+        : '';
+      return [{ r, side, t: m.startTrace.summary, read }];
     }),
   );
   if (traced.length > 0) {
@@ -314,11 +319,11 @@ function markdown(rows: Row[], header: string): string {
       '',
       'Session creation by step (weights read by byte ranges; ORT create = InferenceSession.create; other = our JS: graph build, layout, freeing):',
       '',
-      '| variant | weights | runtime | total | read | ORT create (per session) | other |',
-      '|---|---|---|---|---|---|---|',
+      '| variant | weights | runtime | synchronous reads | total | read | ORT create (per session) | other |',
+      '|---|---|---|---|---|---|---|---|',
       ...traced.map(
-        ({ r, side, t }) =>
-          `| ${r.variant} | ${r.weights} | ${side} | ${s(t.totalMs)} | ${s(t.readMs)} | ${s(t.ortCreateMs)} (` +
+        ({ r, side, t, read }) =>
+          `| ${r.variant} | ${r.weights} | ${side} | ${read} | ${s(t.totalMs)} | ${s(t.readMs)} | ${s(t.ortCreateMs)} (` +
           `${t.sessions.map((x) => s(x.ortCreateMs)).join(' + ')}) | ${s(t.otherMs)} |`,
       ),
     );
