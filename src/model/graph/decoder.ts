@@ -53,28 +53,22 @@ export function decoderBlock(
   return net.add(c, net.mlp(net.layerNorm(c, `${b}.norm3`), `${b}.mlp`));
 }
 
-/** Every Conv attribute spelled out: JSEP's Conv fails ('dilations should be 2D') when they are inferred. */
-const CONV_1X1 = { kernel_shape: [1, 1], strides: [1, 1], dilations: [1, 1], pads: [0, 0, 0, 0] };
-
 /** PoseHead (reference §1.7) on [N, dec_dim] -> { rot9 [1, 9], t [1, 3] }. */
 function poseHead(net: NetBuilder, config: Reloc3rConfig, x: string): { rot9: string; t: string } {
   const g = net.g;
   const width = reloc3rDims(config).headWidth;
   const proj = net.linear(x, 'pose_head.proj'); // [N, width]
-  // Channels-first for the 1x1 convs, whose weights are stored [width, width, 1, 1]: [1, width, N, 1].
-  let f = g.node('Reshape', [g.node('Transpose', [proj], { perm: [1, 0] }), g.int64s([1, width, -1, 1])]);
+  let f = proj;
   for (let r = 0; r < 2; r++) {
     const inp = f;
     let h = inp;
     for (let c = 1; c <= 3; c++) {
       const name = `pose_head.res_conv.${r}.res_conv${c}`;
-      h = net.scope(name, () =>
-        g.node('Relu', [g.node('Conv', [h, net.w(`${name}.weight`), net.w(`${name}.bias`)], CONV_1X1)]),
-      );
+      h = net.scope(name, () => g.node('Relu', [net.conv1x1AsLinear(h, name, width)]));
     }
     f = net.add(inp, h); // the last ReLU comes before the residual add
   }
-  const pooled = g.node('ReduceMean', [f, g.int64s([2, 3])], { keepdims: 0 }); // [1, width]
+  const pooled = g.node('ReduceMean', [f, g.int64s([0])], { keepdims: 1 }); // [1, width]
   const m0 = g.node('Relu', [net.linear(pooled, 'pose_head.more_mlps.0')]);
   const m2 = g.node('Relu', [net.linear(m0, 'pose_head.more_mlps.2')]);
   return { t: net.linear(m2, 'pose_head.fc_t'), rot9: net.linear(m2, 'pose_head.fc_rot') };

@@ -162,6 +162,22 @@ export class NetBuilder {
     return this.scope(name, () => this.g.node('Gemm', [x, this.w(key), this.w(`${name}.bias`)], { transB: 1 }));
   }
 
+  /**
+   * A 1x1 Conv of stored weight [out, in, 1, 1] applied to tokens [N, in] as Gemm(transB=1) on the weight viewed
+   * as [out, in] (a Reshape of an initializer, folded by ORT at load): MLAS prepacks a Gemm weight but not a Conv
+   * weight, and the channels-first Transpose disappears.
+   */
+  conv1x1AsLinear(x: string, name: string, outDim: number): string {
+    const key = `${name}.weight`;
+    const cacheKey = `${this.elemNow}:${key}:as2d`; // one folded copy per weight, whichever view uses it
+    let w = this.weightValues.get(cacheKey);
+    if (!w) {
+      w = this.g.node('Reshape', [this.w(key), this.g.int64s([outDim, -1])]);
+      this.weightValues.set(cacheKey, w);
+    }
+    return this.g.node('Gemm', [x, w, this.w(`${name}.bias`)], { transB: 1 });
+  }
+
   layerNorm(x: string, name: string): string {
     return this.scope(name, () =>
       this.g.node('LayerNormalization', [x, this.w(`${name}.weight`), this.w(`${name}.bias`)], {

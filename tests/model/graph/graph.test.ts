@@ -63,8 +63,16 @@ const PORTABLE_OPS = new Set([
   'Transpose',
 ]);
 
-/** Where a weight may be consumed as stored, by input slot. */
-const WEIGHT_SLOTS: Record<string, number[]> = { Gemm: [1, 2], Conv: [1, 2], LayerNormalization: [1, 2] };
+/**
+ * Where a weight may be consumed as stored, by input slot. Reshape: the pose head's 1x1-conv weights viewed as
+ * [out, in] for Gemm (checked on its own below).
+ */
+const WEIGHT_SLOTS: Record<string, number[]> = {
+  Gemm: [1, 2],
+  Conv: [1, 2],
+  LayerNormalization: [1, 2],
+  Reshape: [0],
+};
 
 function consumers(model: Model, name: string) {
   return model.graph.node.flatMap((n) => n.input.map((inp, slot) => ({ n, slot, inp })).filter((x) => x.inp === name));
@@ -211,6 +219,26 @@ describe('graphs of the full-size architecture (built from a header alone)', () 
       expect(enc + dec).toBe(606);
     },
   );
+});
+
+describe('pose head 1x1 convs as Gemm (full-size architecture)', () => {
+  it('each res_conv weight is reshaped once to [out, in] and feeds Gemm(transB=1) of both views; no Conv left', () => {
+    const config = { ...DEFAULT_RELOC3R_CONFIG };
+    const { built, model } = build(config, syntheticCheckpoint(config, 'F32'), 'decoder');
+    const convKeys = built.keys.filter((k) => /^pose_head\.res_conv\..*\.weight$/.test(k));
+    expect(convKeys.length).toBe(6);
+    const outputsOf = (n: Model['graph']['node'][number]) => (n as { output?: string[] }).output ?? [];
+    for (const key of convKeys) {
+      const uses = consumers(model, key);
+      expect(uses.map(({ n, slot }) => `${n.opType}[${slot}]`)).toEqual(['Reshape[0]']);
+      const viewed = consumers(model, outputsOf(uses[0].n)[0]);
+      expect(viewed.map(({ n, slot }) => `${n.opType}[${slot}]`)).toEqual(['Gemm[1]', 'Gemm[1]']);
+      for (const { n } of viewed) expect(n.attribute).toContainEqual(expect.objectContaining({ name: 'transB', i: 1 }));
+    }
+    const reshapedWeights = model.graph.node.filter((n) => n.opType === 'Reshape' && built.keys.includes(n.input[0]));
+    expect(reshapedWeights.map((n) => n.input[0]).sort()).toEqual([...convKeys].sort());
+    expect(model.graph.node.map((n) => n.opType)).not.toContain('Conv');
+  });
 });
 
 describe('encoder split into sessions over block ranges (full-size architecture)', () => {
