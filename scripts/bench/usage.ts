@@ -15,10 +15,11 @@ export const BENCH_SUBCOMMANDS = `Subcommands:
   visloc      visual localization per query: retrieval, encoder, K decoder passes, averaging (K = 2, 5, 10)
   q8-deviation  how far int8 (q8) weights move the poses from fp32, per golden case
   int8-matmul   matmul micro-benchmark: fp32 vs three int8 forms, GFLOP/s
+  int8-ops      per-op-type time of one encoder and one decoder block, fp32 vs int8 (ORT profiler)
   footprint     Chromium WASM tree PSS and session start per way of loading, next to onnxruntime-node`;
 
 export const BENCH_USAGE = `reloc3r bench [stages] [options]          (npm run bench -- [options])
-reloc3r bench localize|full-size|memory|visloc|q8-deviation|int8-matmul|footprint [options]   (reloc3r bench SUBCOMMAND --help)
+reloc3r bench localize|full-size|memory|visloc|q8-deviation|int8-matmul|int8-ops|footprint [options]   (reloc3r bench SUBCOMMAND --help)
 
 ${BENCH_SUBCOMMANDS}
 
@@ -147,6 +148,19 @@ weight-only QDQ. Prints the median ms, GFLOP/s (fp32-equivalent), the speed vs f
   --rounds N             timed rounds                                                default 5
   --threads N            threads                                                     default 1
   --runtime web|node     onnxruntime-web WASM in Node or onnxruntime-node CPU        default web`;
+
+export const BENCH_INT8_OPS_USAGE = `reloc3r bench int8-ops [options]
+
+Where the time goes, fp32 vs int8 (q8), per op type: one encoder block and one decoder block (both views) + the
+pose head of the full-size architecture (random checkpoint and its q8 copy), in onnxruntime-web WASM in Node,
+each graph in its own process with ORT's profiler on. Prints per op type the kernel ms of each block and an
+estimate for the whole pair (2 x 24 encoder blocks + 12 decoder blocks + head), and each graph's process CPU time
+per run (min; with 1 thread it is the work done, not inflated by other jobs).
+
+  --res LIST             224 and/or 512 (512x384)                                   default 224,512
+  --runs N               timed runs after one warm-up                               default 5
+  --threads N            WASM threads                                               default 1
+  --out FILE.md          also write the tables there`;
 
 export const BENCH_FOOTPRINT_USAGE = `reloc3r bench footprint [options]
 

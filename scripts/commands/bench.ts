@@ -3,6 +3,7 @@ import {
   BENCH_FOOTPRINT_USAGE,
   BENCH_FULL_SIZE_USAGE,
   BENCH_INT8_MATMUL_USAGE,
+  BENCH_INT8_OPS_USAGE,
   BENCH_LOCALIZE_USAGE,
   BENCH_MEMORY_USAGE,
   BENCH_Q8_DEVIATION_USAGE,
@@ -40,6 +41,10 @@ const SUBCOMMANDS: Readonly<Record<string, Subcommand>> = {
     usage: BENCH_INT8_MATMUL_USAGE,
     run: async (argv) => (await import('../bench/int8-matmul.ts')).runBenchInt8Matmul(argv),
   },
+  'int8-ops': {
+    usage: BENCH_INT8_OPS_USAGE,
+    run: async (argv) => (await import('../bench/int8-ops.ts')).runBenchInt8Ops(argv),
+  },
 };
 
 /** The subcommand named first (a word, not an option), else `stages`; and the arguments after it. */
@@ -55,7 +60,7 @@ function pick(argv: string[]): { sub: Subcommand; rest: string[] } {
   return { sub, rest };
 }
 
-/** `reloc3r bench [stages|localize|full-size|memory|visloc|q8-deviation|int8-matmul]` (= `npm run bench`): the measurement entry points. */
+/** `reloc3r bench [stages|localize|full-size|memory|visloc|q8-deviation|int8-matmul|int8-ops]` (= `npm run bench`): the measurement entry points. */
 export const command: CliCommand = {
   name: 'bench',
   summary:

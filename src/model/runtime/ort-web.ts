@@ -22,6 +22,7 @@ function sessionOptions(
     externalData: externalData.map(({ path, data }) => ({ path, data })),
     extra: { session: memory.extraSession },
   };
+  if (config.profiling) opts.enableProfiling = true;
   if (config.backend === 'webgpu') {
     // JSEP's Gemm is a scalar kernel; MatMul+Add->Gemm fusion makes Linear layers ~3x slower (ort-performance §2).
     opts.extra = { ...opts.extra, optimization: { disable_specified_optimizers: 'MatMulAddFusion' } };

@@ -36,6 +36,11 @@ export interface SessionConfig {
   numThreads?: number;
   /** Save ORT's optimized graph here (onnxruntime-node only; debugging). */
   optimizedModelFilePath?: string;
+  /**
+   * ORT's per-node profiler (onnxruntime-web only; measurement). In Node, onnxruntime-web prints the trace events
+   * to stdout, one JSON object a line, when `session.endProfiling()` is called.
+   */
+  profiling?: boolean;
 }
 
 export interface OrtRuntime {

@@ -12,6 +12,7 @@ describe('reloc3r bench', () => {
     [['visloc'], 'reloc3r bench visloc [options] '],
     [['q8-deviation'], 'reloc3r bench q8-deviation --model FILE [options]\n'],
     [['int8-matmul'], 'reloc3r bench int8-matmul [options]\n'],
+    [['int8-ops'], 'reloc3r bench int8-ops [options]\n'],
   ])('bench %j --help prints that subcommand usage', async (args, start) => {
     const r = await runCli('bench', ...args, '--help');
     expect(r.status).toBe(0);
@@ -21,7 +22,16 @@ describe('reloc3r bench', () => {
 
   it('the default help lists every subcommand', async () => {
     const r = await runCli('bench', '--help');
-    for (const sub of ['stages', 'localize', 'full-size', 'memory', 'visloc', 'q8-deviation', 'int8-matmul'])
+    for (const sub of [
+      'stages',
+      'localize',
+      'full-size',
+      'memory',
+      'visloc',
+      'q8-deviation',
+      'int8-matmul',
+      'int8-ops',
+    ])
       expect(r.stdout).toMatch(new RegExp(`^  ${sub} `, 'm'));
   });
 
@@ -45,6 +55,8 @@ describe('reloc3r bench', () => {
     [['q8-deviation', '--model', 'x', '--runtime', 'gpu'], /--runtime must be node or web/],
     [['int8-matmul', '--rounds', '0'], /--rounds must be a positive integer/],
     [['int8-matmul', '--runtime', 'gpu'], /--runtime must be web or node/],
+    [['int8-ops', '--res', '300'], /--res takes 224 and\/or 512, got '300'/],
+    [['int8-ops', '--runs', '0'], /--runs must be a positive integer/],
   ])('bench %j refuses bad options before any work, exit 2', async (args, message) => {
     const r = await runCli('bench', ...args);
     expect(r.status).toBe(2);
