@@ -191,12 +191,23 @@ export class NetBuilder {
     return this.g.node('Add', [a, b]);
   }
 
-  /** fc1 -> exact GELU -> fc2. */
+  /**
+   * fc1 -> GELU -> fc2. Exact GELU (Gelu-20, erf), except after an int8 fc1 (q8 files): com.microsoft FastGelu
+   * (tanh form), ~1.6x cheaper on CPU/WASM, whose deviation is far inside what int8 already costs
+   * (results/int8-speed-2026-12-16.md).
+   */
   mlp(x: string, name: string): string {
     return this.scope(name, () => {
-      const h = this.g.node('Gelu', [this.linear(x, `${name}.fc1`)], { approximate: 'none' });
+      const fc1 = this.linear(x, `${name}.fc1`);
+      const h = this.isInt8(`${name}.fc1`)
+        ? this.g.node('FastGelu', [fc1], {}, 'com.microsoft')
+        : this.g.node('Gelu', [fc1], { approximate: 'none' });
       return this.linear(h, `${name}.fc2`);
     });
+  }
+
+  private isInt8(linearName: string): boolean {
+    return this.checkpoint.tensors.get(`${linearName}.weight`)?.dtype === 'I8';
   }
 
   /**

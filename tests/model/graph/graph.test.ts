@@ -15,6 +15,7 @@ import { buildDecoderGraph } from '../../../src/model/graph/decoder.ts';
 import { type BuiltGraph, buildEncoderGraph, encoderBlockRanges } from '../../../src/model/graph/encoder.ts';
 import { planWeightLayout } from '../../../src/model/graph/initializers.ts';
 import type { WeightDtype } from '../../../src/checkpoint/dtypes.ts';
+import { isQuantizedLinearKey, q8ScaleKey } from '../../../src/checkpoint/convert-q8.ts';
 import { type RawSafetensorsHeader, rawSafetensorsHeader } from '../../support/safetensors-writer.ts';
 import { smallModelFiles } from '../../support/small-model.ts';
 
@@ -238,6 +239,41 @@ describe('pose head 1x1 convs as Gemm (full-size architecture)', () => {
     const reshapedWeights = model.graph.node.filter((n) => n.opType === 'Reshape' && built.keys.includes(n.input[0]));
     expect(reshapedWeights.map((n) => n.input[0]).sort()).toEqual([...convKeys].sort());
     expect(model.graph.node.map((n) => n.opType)).not.toContain('Conv');
+  });
+});
+
+describe('int8 (q8) graphs (full-size architecture)', () => {
+  /** The F32 synthetic checkpoint with every q8 Linear weight made I8 [in, out] plus its F32 scale. */
+  function syntheticQ8(config: Reloc3rConfig): Checkpoint {
+    const ck = syntheticCheckpoint(config, 'F32');
+    let at = Math.max(...[...ck.tensors.values()].map((t) => t.byteOffset + t.byteLength));
+    for (const [key, t] of [...ck.tensors]) {
+      if (!isQuantizedLinearKey(key)) continue;
+      const [outDim, inDim] = t.shape;
+      ck.tensors.set(key, { key, dtype: 'I8', shape: [inDim, outDim], byteOffset: at, byteLength: outDim * inDim });
+      at += outDim * inDim;
+      const scale = q8ScaleKey(key);
+      ck.tensors.set(scale, { key: scale, dtype: 'F32', shape: [outDim], byteOffset: at, byteLength: 4 * outDim });
+      at += 4 * outDim;
+    }
+    return { tensors: ck.tensors, dtypes: ['F32', 'I8'] };
+  }
+
+  it('Linear layers are DynamicQuantizeMatMul and their GELU is FastGelu; fp32 graphs keep exact Gelu-20', () => {
+    const config = { ...DEFAULT_RELOC3R_CONFIG };
+    const count = (m: Model, op: string) => m.graph.node.filter((n) => n.opType === op).length;
+    const mlps = { encoder: config.encDepth, decoder: 2 * config.decDepth };
+    for (const which of ['encoder', 'decoder'] as const) {
+      const q8 = build(config, syntheticQ8(config), which).model;
+      expect(count(q8, 'FastGelu')).toBe(mlps[which]);
+      expect(count(q8, 'Gelu')).toBe(0);
+      expect(count(q8, 'DynamicQuantizeMatMul')).toBeGreaterThan(0);
+      const fp32 = build(config, syntheticCheckpoint(config, 'F32'), which).model;
+      expect(count(fp32, 'Gelu')).toBe(mlps[which]);
+      expect(count(fp32, 'FastGelu')).toBe(0);
+      for (const n of fp32.graph.node.filter((x) => x.opType === 'Gelu'))
+        expect(n.attribute).toContainEqual(expect.objectContaining({ name: 'approximate' }));
+    }
   });
 });
 
