@@ -2,8 +2,8 @@
  * A small graph that costs what the network costs per block: the four Linear layers of one ViT-L encoder block
  * (qkv 1024->3072, proj 1024->1024, fc1 1024->4096 + GELU, fc2 4096->1024) on 196 tokens (a 224 image), random
  * weights, in the same ops the model graphs use: Gemm(transB=1) for fp32, com.microsoft DynamicQuantizeMatMul on
- * int8 [in, out] weights with per-column scales for q8. Linear layers are ~95% of the network's FLOPs, so how their
- * time scales with threads is how the network's does. 4.9 GFLOP per pass; 50 MB of fp32 weights, 13 MB int8.
+ * int8 [in, out] weights with per-column scales (and FastGelu) for q8. Linear layers are ~95% of the network's
+ * FLOPs, so how their time scales with threads is how the network's does. 4.9 GFLOP per pass; 50 MB of fp32 weights, 13 MB int8.
  */
 import { quantizeLinearWeight } from '../../checkpoint/quantize-int8.ts';
 import { ElemType, OnnxGraphBuilder } from './onnx-builder.ts';
@@ -73,7 +73,12 @@ export function buildCalibrationGraph(dtype: 'fp32' | 'q8'): CalibrationGraph {
   const [qkv, proj, fc1, fc2] = LAYERS;
   g.output(linear(x, qkv, 11), 'qkv', ElemType.FLOAT, [CALIBRATION_TOKENS, qkv.outDim]);
   g.output(linear(x, proj, 21), 'proj', ElemType.FLOAT, [CALIBRATION_TOKENS, C]);
-  const hidden = g.node('Gelu', [linear(x, fc1, 31)], { approximate: 'none' });
+  // The GELU the model graphs use with such weights (layers.ts mlp): exact for fp32, FastGelu after an int8 fc1.
+  const fc1Out = linear(x, fc1, 31);
+  const hidden =
+    dtype === 'fp32'
+      ? g.node('Gelu', [fc1Out], { approximate: 'none' })
+      : g.node('FastGelu', [fc1Out], {}, 'com.microsoft');
   g.output(linear(hidden, fc2, 41), 'mlp', ElemType.FLOAT, [CALIBRATION_TOKENS, C]);
   const data = new Uint8Array(at);
   let o = 0;
