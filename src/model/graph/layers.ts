@@ -162,6 +162,22 @@ export class NetBuilder {
     return this.scope(name, () => this.g.node('Gemm', [x, this.w(key), this.w(`${name}.bias`)], { transB: 1 }));
   }
 
+  /**
+   * A 1x1 Conv of stored weight [out, in, 1, 1] applied to tokens [N, in] as Gemm(transB=1) on the weight viewed
+   * as [out, in] (a Reshape of an initializer, folded by ORT at load): MLAS prepacks a Gemm weight but not a Conv
+   * weight, and the channels-first Transpose disappears.
+   */
+  conv1x1AsLinear(x: string, name: string, outDim: number): string {
+    const key = `${name}.weight`;
+    const cacheKey = `${this.elemNow}:${key}:as2d`; // one folded copy per weight, whichever view uses it
+    let w = this.weightValues.get(cacheKey);
+    if (!w) {
+      w = this.g.node('Reshape', [this.w(key), this.g.int64s([outDim, -1])]);
+      this.weightValues.set(cacheKey, w);
+    }
+    return this.g.node('Gemm', [x, w, this.w(`${name}.bias`)], { transB: 1 });
+  }
+
   layerNorm(x: string, name: string): string {
     return this.scope(name, () =>
       this.g.node('LayerNormalization', [x, this.w(`${name}.weight`), this.w(`${name}.bias`)], {
@@ -175,29 +191,38 @@ export class NetBuilder {
     return this.g.node('Add', [a, b]);
   }
 
-  /** fc1 -> exact GELU -> fc2. */
+  /**
+   * fc1 -> GELU -> fc2. Exact GELU (Gelu-20, erf), except after an int8 fc1 (q8 files): com.microsoft FastGelu
+   * (tanh form), ~1.6x cheaper on CPU/WASM, whose deviation is far inside what int8 already costs
+   * (results/int8-speed-2026-12-16.md).
+   */
   mlp(x: string, name: string): string {
     return this.scope(name, () => {
-      const h = this.g.node('Gelu', [this.linear(x, `${name}.fc1`)], { approximate: 'none' });
+      const fc1 = this.linear(x, `${name}.fc1`);
+      const h = this.isInt8(`${name}.fc1`)
+        ? this.g.node('FastGelu', [fc1], {}, 'com.microsoft')
+        : this.g.node('Gelu', [fc1], { approximate: 'none' });
       return this.linear(h, `${name}.fc2`);
     });
   }
 
+  private isInt8(linearName: string): boolean {
+    return this.checkpoint.tensors.get(`${linearName}.weight`)?.dtype === 'I8';
+  }
+
   /**
-   * 2D RoPE on x [..., N, head_dim] (croco RoPE2D): out = x·cos + swap(x)·sinSigned, where swap exchanges the
+   * 2D RoPE on x [A, N, head_dim] (3-D; croco RoPE2D): out = x·cos + swap(x)·sinSigned, where swap exchanges the
    * two quarters inside each half (rotate-half pairing) and sinSigned carries the minus of the first quarter.
-   * The tables are computed in TS from the token grid (rope.ts).
+   * The tables are computed in TS from the token grid (rope.ts). The swap gathers whole quarters of the view
+   * [A, N, half, quarter, head_dim/4] (blocks of head_dim/4 values): 2-4x cheaper on CPU/WASM than gathering the
+   * head_dim values one by one, and the same values.
    */
   rope(x: string, r: RopeValues, headDim: number): string {
-    const half = headDim / 2;
-    const quarter = headDim / 4;
-    const perm = Array.from({ length: headDim }, (_, j) => {
-      const h = Math.floor(j / half);
-      const i = j % half;
-      return h * half + (i < quarter ? i + quarter : i - quarter);
-    });
-    const swapped = this.g.node('Gather', [x, this.g.int64s(perm)], { axis: -1 });
-    return this.add(this.g.node('Mul', [x, r.cos]), this.g.node('Mul', [swapped, r.sin]));
+    const g = this.g;
+    const quarters = g.node('Reshape', [x, g.int64s([0, 0, 2, 2, headDim / 4])]);
+    const swappedQuarters = g.node('Gather', [quarters, g.int64s([1, 0])], { axis: -2 });
+    const swapped = g.node('Reshape', [swappedQuarters, g.int64s([0, 0, headDim])]);
+    return this.add(g.node('Mul', [x, r.cos]), g.node('Mul', [swapped, r.sin]));
   }
 
   /**

@@ -34,6 +34,7 @@ function sessionOptions(
     externalData: externalData.map(({ path, data }) => ({ path, data })),
     extra: { session: memory.extraSession },
   };
+  if (config.profiling) opts.enableProfiling = true;
   if (logLevel) {
     opts.logSeverityLevel = SEVERITY[logLevel];
     opts.logVerbosityLevel = logLevel === 'verbose' ? 1 : 0;
