@@ -129,6 +129,20 @@ describe.each(['opfs', 'cache-storage'] as BrowserBackend[])('browser weights ca
     }
   });
 
+  it('hands the OPFS files behind the cached weights, in order, for access handles (none with Cache Storage)', async () => {
+    const cache = await open();
+    await ensureModel(MODEL, cache, { source: { endpoint } });
+    const handles = await cache.weightsFileHandles(MODEL);
+    if (backend === 'cache-storage') {
+      expect(handles).toBeNull();
+      return;
+    }
+    expect(handles?.length).toBe(Math.ceil(golden.byteLength / CHUNK));
+    const files = await Promise.all((handles ?? []).map((h) => h.getFile()));
+    const joined = await new Blob(files).arrayBuffer();
+    expect(hex(await crypto.subtle.digest('SHA-256', joined))).toBe(goldenSha);
+  });
+
   it('shows the cached size, and remove() deletes everything', async () => {
     const cache = await open();
     await ensureModel(MODEL, cache, { source: { endpoint } });
