@@ -143,6 +143,7 @@ describe('model download (local Hugging Face stand-in)', () => {
     const status = await waitReady();
     expect(status).toContain('Reloc3r-224 ready on WASM');
     expect(status).toContain('from the cache');
+    expect(status).toMatch(/Sessions created in \d+\.\d s · weights read from the OPFS cache through access handles/);
     const r = await runGoldenPair();
     expect(maxAbsDiff(r.T_1from2, cli.T_1from2)).toBeLessThanOrEqual(5e-3);
     expect(hf.requests).toEqual([]);

@@ -11,11 +11,17 @@ import { normalizeServerUrl, type ModelChoice } from './settings.ts';
 import type { AppState, Store } from './state.ts';
 import { chooseBackend } from '../../src/worker/backend-select.ts';
 import type { BackendPreference } from '../../src/worker/protocol.ts';
+import type { SyncReadPath } from '../../src/checkpoint/sync-access-source.ts';
 import { loadChoice } from './run-choice.ts';
 import type { DtypeSetting } from './settings.ts';
 import { threadsPanel } from './threads-panel.ts';
 import { h, setChildren, setText, show, uniqueId } from '../ui/dom.ts';
 import { tokenCachePanel } from './token-cache-panel.ts';
+
+const WEIGHTS_READ_TEXT: Record<SyncReadPath, string> = {
+  'sync-access-handle': 'from the OPFS cache through access handles',
+  'file-reader-sync': 'with FileReaderSync (no access handle could be opened)',
+};
 
 const CHOICE_LABELS: Record<ModelChoice, string> = {
   'Reloc3r-224': 'Reloc3r-224',
@@ -313,6 +319,11 @@ export function modelPanel(store: Store<AppState>, actions: ShellActions): HTMLE
           {},
           h('strong', {}, L.label),
           ` ready on ${backend}, ${L.dtype} · ${whence} · ${formatBytes(L.weightsBytes)} ${L.weightsFormat}${L.fp16Copy ? ` (fp16 copy ${L.fp16Copy})` : ''}${L.q8Copy ? ` (int8 copy ${L.q8Copy})` : ''}`,
+        ),
+        h(
+          'div',
+          { class: 'hint', 'data-testid': 'session-start' },
+          `Sessions created in ${(L.sessionMs / 1000).toFixed(1)} s${L.weightsRead ? ` · weights read ${WEIGHTS_READ_TEXT[L.weightsRead]}` : ''}`,
         ),
         L.why?.dtype
           ? h('div', { class: 'hint', 'data-testid': 'precision-reason' }, `Precision: ${L.why.dtype}`)
