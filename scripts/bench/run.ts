@@ -317,6 +317,8 @@ export async function runBench(argv: string[]): Promise<number> {
     backend: 'wasm',
     computeType: 'float32',
     threads,
+    // The app's read of its OPFS cache: access handles into one reused buffer.
+    weightsReading: 'sync-access-handle',
   });
   const openChromium = async (config: BenchConfig, weights: string): Promise<SteppedBackend> => {
     // Weights from an OPFS File, as the app reads its cache (Range requests would measure the bench's HTTP reads).

@@ -41,8 +41,9 @@ export interface BenchConfig {
   /** Sessions the encoder is split into (Reloc3rModelOptions.encoderParts); unset: the app's (encoderPartsFor). */
   encoderParts?: number;
   /**
-   * 'on-demand' (the app's, unset): ORT reads each tensor from the source as it creates a session
-   * (OnDemandBytes); 'staged': each session's ranges are first read into JS buffers (the earlier path).
+   * 'on-demand' (unset): ORT reads each tensor from the source as it creates a session (OnDemandBytes, FileReaderSync
+   * over the Blob); 'sync-access-handle' (the app's when its weights are in OPFS): the same through OPFS access
+   * handles into one reused buffer; 'staged': each session's ranges are first read into JS buffers (the earlier path).
    */
   weightsReading?: 'on-demand' | 'staged' | 'sync-access-handle';
   /** Report the wasm heap after each session and pair ('probe: ...' status lines; footprint --probe). */
