@@ -6,6 +6,7 @@
  * localize run, see localize-job.ts) are handled at once. Every failure becomes an `error`
  * message, uncaught ones included: the worker never dies silently.
  */
+import { byteProgressOf } from '../weights/byte-progress.ts';
 import type { SyncReadPath } from '../checkpoint/sync-access-source.ts';
 import { CheckpointError } from '../model/checkpoint.ts';
 import { ConfigError } from '../model/config.ts';
@@ -221,17 +222,7 @@ async function loadModel(req: LoadModelRequest, ctx: JobContext): Promise<Loaded
       );
     },
     onProgress: (p) => {
-      const info: DownloadInfo = {
-        file: p.file,
-        loaded: p.loaded,
-        total: p.total,
-        percent: p.percent,
-        bytesPerSecond: p.bytesPerSecond,
-        etaSeconds: p.etaSeconds,
-        resumedFrom: p.resumedFrom,
-        attempt: p.attempt,
-        done: p.done,
-      };
+      const info: DownloadInfo = byteProgressOf(p, p.file);
       const resumed = p.resumedFrom > 0 ? ` (resumed at ${fmtMB(p.resumedFrom)})` : '';
       const retry = p.retry
         ? `: ${p.retry.reason}; retrying in ${p.retry.inSeconds} s (attempt ${p.retry.nextAttempt} of ${p.retry.maxAttempts})`

@@ -25,6 +25,7 @@
  *
  * Everything here is structured-clonable plain data (File and ImageBitmap included; bitmaps are transferred).
  */
+import type { ByteProgress } from '../weights/byte-progress.ts';
 import type { SyncReadPath } from '../checkpoint/sync-access-source.ts';
 import type { Mat4Rows } from '../geometry/mat4.ts';
 import type { ImageErrorCode } from '../image/image-errors.ts';
@@ -285,18 +286,7 @@ export type ProgressStage =
   | 'visloc';
 
 /** Byte progress of a `download` stage, or of a `convert-fp16` / `convert-q8` stage (bytes of the fp32 file read so far). */
-export interface DownloadInfo {
-  file: string;
-  loaded: number;
-  total: number | null;
-  percent: number | null;
-  bytesPerSecond: number;
-  etaSeconds: number | null;
-  /** Bytes kept from an earlier attempt (a resumed download). */
-  resumedFrom: number;
-  attempt: number;
-  done: boolean;
-}
+export type DownloadInfo = ByteProgress;
 
 export interface WorkerProgressEvent {
   type: 'progress';
