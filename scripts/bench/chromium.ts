@@ -18,6 +18,7 @@ import { CHROMIUM_ARGS, CHROMIUM_EXECUTABLE } from '../headless-chromium.ts';
 import { sampleTreeMemory } from './machine.ts';
 import { sendFileRange } from './send-file-range.ts';
 import type { SteppedBackend } from './stepped.ts';
+import type { ThreadTiming } from '../../src/worker/thread-choice.ts';
 
 const WEIGHTS_PREFIX = '/__bench/weights/';
 
@@ -81,6 +82,8 @@ export type ChromiumBackend = SteppedBackend & {
 
 export interface ChromiumHost {
   open(o: ChromiumBackendOptions): Promise<ChromiumBackend>;
+  /** The app's thread calibration on the benchmark page (its own browser, closed after), per thread count. */
+  calibrate(threads: readonly number[], runs: number): Promise<ThreadTiming[]>;
   close(): Promise<void>;
 }
 
@@ -194,8 +197,24 @@ export async function startChromiumHost(
     }
   }
 
+  async function calibrate(threads: readonly number[], runs: number): Promise<ThreadTiming[]> {
+    const browser = await chromium.launch({ executablePath: CHROMIUM_EXECUTABLE, headless: true, args: CHROMIUM_ARGS });
+    try {
+      const page = await browser.newPage();
+      page.on('console', (m) => {
+        if (m.text().startsWith('[bench]')) log(`  chromium: ${m.text().slice(8)}`);
+      });
+      await page.goto(`${base}bench.html`);
+      await page.waitForSelector('#bench[data-ready="true"]', { timeout: 120_000 });
+      return await page.evaluate(([t, r]) => window.reloc3rBench!.calibrate(t, r), [threads, runs] as const);
+    } finally {
+      await browser.close();
+    }
+  }
+
   return {
     open,
+    calibrate,
     async close() {
       for (const c of [...closers]) await c();
       await server.close();

@@ -12,6 +12,17 @@ import {
   type PairBenchResult,
 } from '../../src/bench/stages.ts';
 import type { MachineInfo } from './machine.ts';
+import type { ThreadTiming } from '../../src/worker/thread-choice.ts';
+
+/**
+ * The int8 kernels alone in Chromium: the app's thread calibration (the Linear layers of one ViT-L block at 196
+ * tokens, fp32 Gemm and int8 DynamicQuantizeMatMul timed alternately in one worker; medians of `runs`) per thread
+ * count. Their int8/fp32 is the floor of the int8 rows' pair ratio, since everything else runs in fp32 in both.
+ */
+export interface Int8KernelFloor {
+  runs: number;
+  timings: ThreadTiming[];
+}
 
 export interface VideoBenchRow {
   resolution: string;
@@ -63,6 +74,8 @@ export interface BenchReport {
   int8Reference?: Record<string, PairBenchResult[]>;
   /** How the int8 file was made. */
   int8Source?: string | null;
+  /** The int8 kernels alone in Chromium (absent in reports from before it, or without Chromium rows). */
+  int8Kernels?: Int8KernelFloor | null;
   /** fp16 checkpoint loaded with fp32 compute (cast at load): session creation and memory only. */
   fp16: BackendBenchRun[];
   fp16Source: string | null;
@@ -235,7 +248,21 @@ function int8Table(report: BenchReport): string[] {
       );
     }
   }
-  return [...lines, ''];
+  return [...lines, '', ...int8KernelLines(report.int8Kernels)];
+}
+
+function int8KernelLines(floor: Int8KernelFloor | null | undefined): string[] {
+  if (!floor || floor.timings.length === 0) return [];
+  return [
+    `The int8 kernels alone in Chromium WASM (the app's thread calibration: the four Linear layers of one ViT-L block + GELU at 196 tokens, fp32 Gemm vs int8 DynamicQuantizeMatMul timed alternately in one worker, median of ${floor.runs}): no graph change that keeps attention, LayerNorm and the pose head in fp32 can bring the pair's ratio below this.`,
+    '',
+    row(['Threads', 'fp32 block', 'int8 block', 'int8 / fp32']),
+    row(Array(4).fill('---')),
+    ...floor.timings.map((t) =>
+      row([String(t.threads), formatMs(t.fp32Ms), formatMs(t.q8Ms), formatRatio(t.q8Ms / t.fp32Ms)]),
+    ),
+    '',
+  ];
 }
 
 function fp16Table(report: BenchReport): string[] {

@@ -32,6 +32,7 @@ import {
   renderTables,
   machineLine,
   type BenchReport,
+  type Int8KernelFloor,
   type VideoBenchRow,
 } from './report.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
@@ -539,6 +540,17 @@ export async function runBench(argv: string[]): Promise<number> {
       }
     }
   }
+  // What the int8 kernels alone gain in Chromium (no attention, LayerNorm or head): the floor of the int8 rows' ratio.
+  let int8Kernels: Int8KernelFloor | null = null;
+  if (q8File && o.backends.includes('chromium')) {
+    log("== int8 kernels alone: the app's thread calibration in Chromium");
+    const threads = [...new Set([1, ...o.chromiumThreads])].sort((a, b) => a - b);
+    const runs = Math.max(7, 2 * o.runs + 1);
+    const timings = await attempt('int8 kernel calibration', async () =>
+      (await chromiumHost()).calibrate(threads, runs),
+    );
+    if (timings) int8Kernels = { runs, timings };
+  }
   await (host as ChromiumHost | null)?.close();
 
   const video: VideoBenchRow[] = [];
@@ -572,6 +584,7 @@ export async function runBench(argv: string[]): Promise<number> {
     int8,
     int8Reference,
     int8Source: q8File?.how ?? null,
+    int8Kernels,
     fp16,
     fp16Source,
     video,

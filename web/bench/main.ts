@@ -24,6 +24,8 @@ import {
 import { TABLE_COLUMNS, tableRows } from './table.ts';
 import { errorMessage } from '../../src/common/error-message.ts';
 import { appWasmThreads } from '../shell/calibration.ts';
+import { runThreadCalibration } from '../../src/worker/thread-calibration.ts';
+import type { ThreadTiming } from '../../src/worker/thread-choice.ts';
 
 /** What a driver (npm run bench, through playwright) calls; handles stand for open StepSessions. */
 export interface BenchPageApi {
@@ -37,6 +39,11 @@ export interface BenchPageApi {
   ): Promise<{ handle: number; sessionCreateMs: number; startTrace: BenchStartTrace | null; modelLabel: string }>;
   pair(handle: number, mode: 224 | 512): Promise<{ timings: PairRunTimings; finite: boolean }>;
   finish(handle: number): Promise<BackendBenchRun>;
+  /**
+   * The app's thread calibration (calibration.worker.ts: the Linear layers of one ViT-L block, fp32 and int8 timed
+   * alternately in one worker) for each thread count: what the int8 kernels alone gain, whatever the rest costs.
+   */
+  calibrate(threads: readonly number[], runs: number): Promise<ThreadTiming[]>;
 }
 
 declare global {
@@ -427,6 +434,20 @@ async function start(root: HTMLElement): Promise<void> {
       const run = await session(handle).finish();
       sessions.delete(handle);
       return run;
+    },
+    async calibrate(threads, runs) {
+      const calibration = await runThreadCalibration({
+        candidates: threads,
+        key: 'bench',
+        runs,
+        createWorker: () =>
+          new Worker(new URL('../../src/worker/calibration.worker.ts', import.meta.url), {
+            type: 'module',
+            name: 'reloc3r-calibration',
+          }),
+        onProgress: (p) => console.info(`[bench] calibration: ${p.message}`),
+      });
+      return calibration.timings;
     },
   };
   window.reloc3rBench = api;

@@ -258,6 +258,25 @@ describe('int8 rows', () => {
     expect(readmeSection(withInt8, 'results/x.md')).toContain('#### int8 weights (q8 copy) vs fp32');
     expect(md).not.toMatch(/NaN|undefined/);
     expect(renderMarkdown(report)).not.toContain('int8');
+    expect(md).not.toContain('The int8 kernels alone');
+  });
+
+  it('adds the int8 kernels alone (the calibration block per thread count) as the floor of the pair ratio', () => {
+    const md = renderMarkdown({
+      ...withInt8,
+      int8Kernels: {
+        runs: 7,
+        timings: [
+          { threads: 1, fp32Ms: 250, q8Ms: 150, ortThreads: 1 },
+          { threads: 2, fp32Ms: 300, q8Ms: 171, ortThreads: 2 },
+        ],
+      },
+    });
+    expect(md).toContain('The int8 kernels alone in Chromium WASM');
+    expect(md).toContain('median of 7');
+    expect(md).toContain('| 1 | 250 ms | 150 ms | 0.60x |');
+    expect(md).toContain('| 2 | 300 ms | 171 ms | 0.57x |');
+    expect(renderMarkdown({ ...withInt8, int8Kernels: null })).not.toContain('The int8 kernels alone');
   });
 });
 
