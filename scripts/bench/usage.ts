@@ -33,7 +33,8 @@ $RELOC3R_BENCH_DIR, default <tmp>/reloc3r-bench), side by side: onnxruntime-node
 Node, Chromium WASM (headless /usr/bin/chromium, the app's web/bench.html page, weights by URL). int8 rows:
 the checkpoint's q8 copy on onnxruntime-node and on Chromium WASM (first --chromium-threads count), each stepped
 in the same rounds as its fp32 row and onnxruntime-node, with its int8/fp32 ratio, session creation and peak
-memory. Also the fp16 checkpoint's load time and memory, and video frames/s with and without the keyframe token
+memory, and the int8 kernels alone (the app's thread calibration block in Chromium, 1 thread and each
+--chromium-threads count), the floor of that ratio. Also the fp16 checkpoint's load time and memory, and video frames/s with and without the keyframe token
 cache. Writes results/bench-<date>.md and .json and prints the markdown. Takes 25-40 min on 2 cores with the
 defaults.
 
