@@ -112,20 +112,42 @@ export function commandLine(pid: number): string {
   return (readText(`/proc/${pid}/cmdline`) ?? '').split('\0').join(' ');
 }
 
+/** Samplers running now, and how many withSamplingPaused calls are open (> 0: nobody samples). */
+const runningSamplers = new Set<() => void>();
+let pauses = 0;
+
 /**
- * Samples a process tree's memory every `intervalMs` until stopped: the peak of the summed PSS of its processes
- * (those whose command line `include` accepts), and the peak PSS of the largest single one (with its --type=,
- * e.g. renderer).
+ * Runs `fn` with every tree sampler paused, then has each take one sample. Reading a Chromium renderer's
+ * smaps_rollup walks its whole address space (terabytes reserved for wasm and V8): 30-60 ms of kernel time per read,
+ * so sampling two open browsers every 250 ms took ~35% of a core from the timed pairs on a 2-core machine. A timed
+ * run's growth stays visible afterwards (a wasm heap never shrinks), so the sample at the end still sees it.
+ */
+export async function withSamplingPaused<T>(fn: () => Promise<T>): Promise<T> {
+  pauses++;
+  try {
+    return await fn();
+  } finally {
+    pauses--;
+    if (pauses === 0) for (const sample of runningSamplers) sample();
+  }
+}
+
+/**
+ * Samples a process tree's memory every `intervalMs` until stopped (not while withSamplingPaused runs): the peak of
+ * the summed PSS of its processes (those whose command line `include` accepts), the peak PSS of the largest single
+ * one (with its --type=, e.g. renderer), and how many samples were taken.
  */
 export function sampleTreeMemory(
   root: number,
   options: { intervalMs?: number; include?: (cmdline: string) => boolean } = {},
-): { stop(): { totalPeakMb: number; largestPeakMb: number; largestType: string } } {
+): { stop(): { totalPeakMb: number; largestPeakMb: number; largestType: string; samples: number } } {
   let totalPeak = 0;
   let largestPeak = 0;
   let largestType = '';
+  let samples = 0;
   const include = options.include ?? (() => true);
   const sample = (): void => {
+    samples++;
     const pss = pssKb(processTree(root).filter((pid) => include(commandLine(pid))));
     let total = 0;
     for (const [pid, kb] of pss) {
@@ -138,12 +160,21 @@ export function sampleTreeMemory(
     totalPeak = Math.max(totalPeak, total);
   };
   sample();
-  const timer = setInterval(sample, options.intervalMs ?? 250);
+  runningSamplers.add(sample);
+  const timer = setInterval(() => {
+    if (pauses === 0) sample();
+  }, options.intervalMs ?? 250);
   return {
     stop() {
       clearInterval(timer);
+      runningSamplers.delete(sample);
       sample();
-      return { totalPeakMb: Math.round(totalPeak / 1024), largestPeakMb: Math.round(largestPeak / 1024), largestType };
+      return {
+        totalPeakMb: Math.round(totalPeak / 1024),
+        largestPeakMb: Math.round(largestPeak / 1024),
+        largestType,
+        samples,
+      };
     },
   };
 }

@@ -23,7 +23,7 @@ import { CliError } from '../cli-support.ts';
 import { startChromiumHost, type ChromiumHost } from './chromium.ts';
 import { fp16CopyOf, q8CopyOf } from '../../src/weights/fp16-copy-node.ts';
 import { checkOfficialLayout, ensureRandomCheckpoint } from './checkpoint.ts';
-import { machineInfo } from './machine.ts';
+import { machineInfo, withSamplingPaused } from './machine.ts';
 import { startNodeBackend, type SteppedBackend } from './stepped.ts';
 import { BENCH_USAGE } from './usage.ts';
 import {
@@ -208,6 +208,10 @@ async function int8Checkpoint(checkpoint: string, o: Options): Promise<{ file: s
   const source = { weightsPath: checkpoint, configJson: null, label: checkpoint, notice: null };
   return { file: (await q8CopyOf(source)).weightsPath, how: `int8 copy of ${checkpoint} (q8CopyOf)` };
 }
+
+/** One pair on a backend, with memory sampling paused meanwhile (it would take CPU from the timed run). */
+const timedPair = (b: SteppedBackend, mode: 224 | 512): ReturnType<SteppedBackend['pair']> =>
+  withSamplingPaused(() => b.pair(mode));
 
 const IMAGES = ['tum-fr3-long-office-1341847980.722988.jpg', 'tum-fr3-long-office-1341847982.730674.jpg'];
 
@@ -398,7 +402,8 @@ export async function runBench(argv: string[]): Promise<number> {
   const baseSamples = new Samples();
   if (base) {
     log('== onnxruntime-node CPU: warm-up');
-    for (const mode of o.modes) for (let w = 0; w < o.warmup; w++) baseSamples.add(mode, await base.pair(mode), true);
+    for (const mode of o.modes)
+      for (let w = 0; w < o.warmup; w++) baseSamples.add(mode, await timedPair(base, mode), true);
   }
   const rounds = contenders.length === 0 && base ? [{ label: 'onnxruntime-node CPU', members: [] }] : contenders;
   for (const c of rounds) {
@@ -416,7 +421,7 @@ export async function runBench(argv: string[]): Promise<number> {
     try {
       for (const mode of o.modes) {
         for (const { backend: x, samples } of opened)
-          for (let w = 0; w < o.warmup; w++) samples.add(mode, await x.pair(mode), true);
+          for (let w = 0; w < o.warmup; w++) samples.add(mode, await timedPair(x, mode), true);
         const sides = [null, ...opened];
         for (let k = 0; k < o.runs; k++) {
           // Round-robin, starting one later each round (two sides: the order swaps every round).
@@ -424,7 +429,7 @@ export async function runBench(argv: string[]): Promise<number> {
           for (const side of order) {
             const b = side ? side.backend : base;
             if (!b) continue;
-            const r = await b.pair(mode);
+            const r = await timedPair(b, mode);
             (side ? side.samples : theirs).add(mode, r, false);
             log(`  ${b.id} ${mode}: round ${k + 1}/${o.runs}: pair ${(r.timings.pairMs / 1000).toFixed(2)} s`);
           }

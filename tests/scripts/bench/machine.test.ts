@@ -7,7 +7,14 @@ import { afterAll, describe, expect, it } from 'vitest';
 import { DEFAULT_RELOC3R_CONFIG } from '../../../src/model/config.ts';
 import { randomCheckpointLayout } from '../../../src/bench/random-checkpoint.ts';
 import { benchCacheDir, checkOfficialLayout, ensureRandomCheckpoint } from '../../../scripts/bench/checkpoint.ts';
-import { machineInfo, peakRssMb, processTree, pssKb, sampleTreeMemory } from '../../../scripts/bench/machine.ts';
+import {
+  machineInfo,
+  peakRssMb,
+  processTree,
+  pssKb,
+  sampleTreeMemory,
+  withSamplingPaused,
+} from '../../../scripts/bench/machine.ts';
 import { goldenDir, repoRoot, smallModelDir } from '../../support/paths.ts';
 
 const dir = mkdtempSync(join(tmpdir(), 'reloc3r-bench-test-'));
@@ -52,6 +59,31 @@ describe('machine', () => {
     } finally {
       child.kill();
     }
+  });
+
+  it('takes no samples while withSamplingPaused runs, and one from each running sampler when it ends', async () => {
+    const sleep = (ms: number) => new Promise((r) => setTimeout(r, ms));
+    const a = sampleTreeMemory(process.pid, { intervalMs: 20 });
+    const b = sampleTreeMemory(process.pid, { intervalMs: 20 });
+    await sleep(150); // both sample freely: several each
+    const stopped = sampleTreeMemory(process.pid, { intervalMs: 20 });
+    const stoppedCount = stopped.stop().samples;
+    // Nested pauses: sampling resumes only when the outer one ends.
+    const inner = await withSamplingPaused(async () => {
+      await withSamplingPaused(() => sleep(100));
+      await sleep(150);
+      return 'done';
+    });
+    expect(inner).toBe('done');
+    const afterPause = [a, b].map((s) => s.stop().samples);
+    // No interval sample during the 250 ms pause: each has what it took before (>= 3 at 20 ms in 150 ms), plus the
+    // one at the pause's end and the one at stop(); a stopped sampler is not asked again.
+    for (const n of afterPause) {
+      expect(n).toBeGreaterThanOrEqual(3);
+      expect(n).toBeLessThan(150 / 20 + 5);
+    }
+    expect(stoppedCount).toBe(2);
+    await expect(withSamplingPaused(() => Promise.reject(new Error('run failed')))).rejects.toThrow('run failed');
   });
 });
 
