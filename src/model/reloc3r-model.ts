@@ -254,6 +254,9 @@ export class Reloc3rModel {
     const graphOpts = {
       computeType,
       attention,
+      // onnxruntime-web's WASM int8 kernel is exact with signed weights (no load-time shift needed); native ORT's is
+      // not on x86 CPUs without VNNI (layers.ts Int8WeightForm).
+      int8Weights: runtime.name === 'onnxruntime-web' ? ('signed' as const) : ('unsigned' as const),
       debugOutputs: opts.debugOutputs ?? false,
       layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, kind, fileName),
     };

@@ -39,7 +39,14 @@ export function buildCrossAttentionProbeGraph(
 ): BuiltGraph {
   const wanted = checkProbeBlocks(config, blocks);
   // Plain attention whatever the model uses: MultiHeadAttention never materialises the probabilities.
-  const net = new NetBuilder('reloc3r_cross_attention_probe', checkpoint, opts.layout, opts.computeType, 'plain');
+  const net = new NetBuilder(
+    'reloc3r_cross_attention_probe',
+    checkpoint,
+    opts.layout,
+    opts.computeType,
+    'plain',
+    opts.int8Weights,
+  );
   const views = decoderInputs(net, config);
   const heads = config.decNumHeads;
   let [f1, f2] = [views[0].x, views[1].x];

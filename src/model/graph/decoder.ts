@@ -103,7 +103,14 @@ export function decoderInputs(net: NetBuilder, config: Reloc3rConfig): [DecoderI
 }
 
 export function buildDecoderGraph(config: Reloc3rConfig, checkpoint: Checkpoint, opts: GraphBuildOptions): BuiltGraph {
-  const net = new NetBuilder('reloc3r_decoder', checkpoint, opts.layout, opts.computeType, opts.attention);
+  const net = new NetBuilder(
+    'reloc3r_decoder',
+    checkpoint,
+    opts.layout,
+    opts.computeType,
+    opts.attention,
+    opts.int8Weights,
+  );
   const g = net.g;
   const dd = config.decEmbedDim;
   const views = decoderInputs(net, config);

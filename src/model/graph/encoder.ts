@@ -6,7 +6,7 @@
  */
 import type { Checkpoint } from '../checkpoint.ts';
 import { type Reloc3rConfig, reloc3rDims } from '../config.ts';
-import { type AttentionKind, type ComputeType, NetBuilder, type RopeValues } from './layers.ts';
+import { type AttentionKind, type ComputeType, type Int8WeightForm, NetBuilder, type RopeValues } from './layers.ts';
 import { ElemType } from './onnx-builder.ts';
 import { gridPositionsInGraph, ropeTablesInGraph } from './rope-graph.ts';
 import type { WeightLayout } from './initializers.ts';
@@ -53,6 +53,8 @@ export interface GraphBuildOptions {
   computeType: ComputeType;
   /** Default 'plain' (portable). */
   attention?: AttentionKind;
+  /** How int8 (q8) weights enter their matmuls; default 'unsigned' (exact on every CPU, layers.ts). */
+  int8Weights?: Int8WeightForm;
   layout: (keys: readonly string[]) => WeightLayout;
   /** Also output intermediate tensors (for parity debugging). */
   debugOutputs?: boolean;
@@ -87,7 +89,7 @@ export function buildEncoderGraph(
   const last = to === config.encDepth;
   if (opts.ropeInGraph && !(first && last)) throw new Error('ropeInGraph needs the whole encoder in one graph');
   const name = first && last ? 'reloc3r_encoder' : `reloc3r_encoder_${from}_${to}`;
-  const net = new NetBuilder(name, checkpoint, opts.layout, opts.computeType, opts.attention);
+  const net = new NetBuilder(name, checkpoint, opts.layout, opts.computeType, opts.attention, opts.int8Weights);
   const g = net.g;
   const e = config.encEmbedDim;
   const p = config.patchSize;

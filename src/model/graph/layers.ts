@@ -28,6 +28,16 @@ export type ComputeType = 'float32' | 'float16';
  */
 export type AttentionKind = 'plain' | 'mha';
 
+/**
+ * How int8 (q8) weights enter DynamicQuantizeMatMul, whose activations are uint8.
+ * 'signed': as stored (MLAS's u8·s8 kernel). Exact in onnxruntime-web WASM (it widens to int16 before multiplying)
+ * and on CPUs with int8 dot products (x86 VNNI, ARM), but on x86 without VNNI (AVX2, AVX-512F) ORT's u8·s8 kernel
+ * sums pairs of products in saturating int16 (vpmaddubsw), which wrecked the poses (59° on the golden model, AMD
+ * EPYC Zen 1). 'unsigned': each weight + 128 as uint8 with zero point 128 (u8·u8 kernel, exact everywhere); the
+ * shift is constant-folded by ORT at load, so it costs load time and a transient copy, not inference time.
+ */
+export type Int8WeightForm = 'signed' | 'unsigned';
+
 const STORED_ELEM: Record<WeightDtype, ElemType> = {
   F32: ElemType.FLOAT,
   F16: ElemType.FLOAT16,
@@ -37,6 +47,8 @@ const STORED_ELEM: Record<WeightDtype, ElemType> = {
 const COMPUTE_ELEM: Record<ComputeType, ElemType> = { float32: ElemType.FLOAT, float16: ElemType.FLOAT16 };
 
 const LN_EPS = 1e-6;
+/** Zero point of 'unsigned' int8 weights: int8 w is uint8 w + 128. */
+const UNSIGNED_ZERO_POINT = 128;
 
 /** RoPE tables of one token grid, as graph values: cos [N, head_dim] and signed sin [N, head_dim]. */
 export interface RopeValues {
@@ -57,6 +69,7 @@ export class NetBuilder {
     private readonly layout: (keys: readonly string[]) => WeightLayout,
     readonly computeType: ComputeType,
     readonly attention: AttentionKind = 'plain',
+    readonly int8Weights: Int8WeightForm = 'unsigned',
   ) {
     this.g = new OnnxGraphBuilder(name);
     this.elemNow = COMPUTE_ELEM[computeType];
@@ -150,16 +163,28 @@ export class NetBuilder {
     const key = `${name}.weight`;
     if (this.checkpoint.tensors.get(key)?.dtype === 'I8') {
       if (this.elemNow !== ElemType.FLOAT) throw new Error('int8 weights need float32 compute');
-      return this.scope(name, () =>
-        this.g.node(
+      return this.scope(name, () => {
+        const [weight, zeroPoint] =
+          this.int8Weights === 'signed'
+            ? [this.w(key), '']
+            : [this.unsignedInt8Weight(key), this.g.uint8s([UNSIGNED_ZERO_POINT], [])];
+        return this.g.node(
           'DynamicQuantizeMatMul',
-          [x, this.w(key), this.w(q8ScaleKey(key)), '', this.w(`${name}.bias`)],
+          [x, weight, this.w(q8ScaleKey(key)), zeroPoint, this.w(`${name}.bias`)],
           {},
           'com.microsoft',
-        ),
-      );
+        );
+      });
     }
     return this.scope(name, () => this.g.node('Gemm', [x, this.w(key), this.w(`${name}.bias`)], { transB: 1 }));
+  }
+
+  /** The int8 weight `key` as uint8 (value + 128), from nodes on the initializer that ORT folds at load. */
+  private unsignedInt8Weight(key: string): string {
+    const g = this.g;
+    const wide = g.node('Cast', [this.w(key)], { to: ElemType.INT32 });
+    const shifted = g.node('Add', [wide, g.int32s([UNSIGNED_ZERO_POINT], [])]);
+    return g.node('Cast', [shifted], { to: ElemType.UINT8 });
   }
 
   /**

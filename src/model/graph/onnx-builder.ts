@@ -159,6 +159,20 @@ export class OnnxGraphBuilder {
     );
   }
 
+  /** A small embedded int32 constant; deduplicated. */
+  int32s(values: readonly number[], dims: readonly number[] = [values.length]): string {
+    return this.embedded('i32', values, dims, (name) =>
+      onnx.TensorProto.create({ name, dataType: ElemType.INT32, dims: [...dims], int32Data: [...values] }),
+    );
+  }
+
+  /** A small embedded uint8 constant (values 0..255); deduplicated. */
+  uint8s(values: readonly number[], dims: readonly number[] = [values.length]): string {
+    return this.embedded('u8', values, dims, (name) =>
+      onnx.TensorProto.create({ name, dataType: ElemType.UINT8, dims: [...dims], rawData: Uint8Array.from(values) }),
+    );
+  }
+
   /** A small embedded float32 constant; deduplicated. */
   float32s(values: readonly number[], dims: readonly number[] = [values.length]): string {
     return this.embedded('f32', values, dims, (name) =>

@@ -98,10 +98,12 @@ function build(
   which: 'encoder' | 'decoder',
   attention: 'plain' | 'mha' = 'plain',
   computeType: 'float32' | 'float16' = 'float32',
+  int8Weights?: 'signed' | 'unsigned',
 ): { built: BuiltGraph; model: Model } {
   const opts = {
     computeType,
     attention,
+    int8Weights,
     layout: (keys: readonly string[]) => planWeightLayout(checkpoint, keys, 'whole-file', 'model.safetensors'),
   };
   const built =
@@ -273,6 +275,42 @@ describe('int8 (q8) graphs (full-size architecture)', () => {
       expect(count(fp32, 'FastGelu')).toBe(0);
       for (const n of fp32.graph.node.filter((x) => x.opType === 'Gelu'))
         expect(n.attribute).toContainEqual(expect.objectContaining({ name: 'approximate' }));
+    }
+  });
+
+  it("int8 weights enter as uint8 + zero point 128 by default (exact u8·u8 kernels), as stored with 'signed'", () => {
+    const config = { ...DEFAULT_RELOC3R_CONFIG };
+    const q8 = syntheticQ8(config);
+    const int8Keys = [...q8.tensors.values()].filter((t) => t.dtype === 'I8').map((t) => t.key);
+    for (const which of ['encoder', 'decoder'] as const) {
+      for (const form of [undefined, 'unsigned', 'signed'] as const) {
+        const m = build(config, q8, which, 'plain', 'float32', form).model;
+        const producer = new Map(m.graph.node.flatMap((n) => n.output.map((o) => [o, n] as const)));
+        const initializer = new Map(m.graph.initializer.map((t) => [t.name, t]));
+        const matmuls = m.graph.node.filter((n) => n.opType === 'DynamicQuantizeMatMul');
+        expect(matmuls.length).toBeGreaterThan(0);
+        for (const n of matmuls) {
+          const [, weight, , zeroPoint] = n.input;
+          if (form === 'signed') {
+            expect(int8Keys).toContain(weight);
+            expect(zeroPoint).toBe('');
+            continue;
+          }
+          // Cast(int8 -> int32), Add 128, Cast(-> uint8) on the stored int8 initializer: constant-folded by ORT.
+          const toU8 = producer.get(weight)!;
+          expect(toU8.opType).toBe('Cast');
+          expect(toU8.attribute).toContainEqual(expect.objectContaining({ name: 'to', i: 2 }));
+          const add = producer.get(toU8.input[0])!;
+          expect(add.opType).toBe('Add');
+          expect(initializer.get(add.input[1])?.int32Data).toEqual([128]);
+          const widen = producer.get(add.input[0])!;
+          expect(widen.opType).toBe('Cast');
+          expect(int8Keys).toContain(widen.input[0]);
+          const zp = initializer.get(zeroPoint);
+          expect(zp?.dataType).toBe(2); // UINT8
+          expect([...(zp?.rawData ?? [])]).toEqual([128]);
+        }
+      }
     }
   });
 });
