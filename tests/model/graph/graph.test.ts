@@ -25,13 +25,15 @@ const { onnx } = onnxProto;
 interface Model {
   opsetImport: { domain: string; version: number }[];
   graph: {
-    node: { opType: string; input: string[]; attribute: { name: string; i: number }[] }[];
+    node: { opType: string; input: string[]; output: string[]; attribute: { name: string; i: number }[] }[];
     initializer: {
       name: string;
       dims: number[];
       dataType: number;
       dataLocation: number;
       externalData: { key: string; value: string }[];
+      int32Data?: number[];
+      rawData?: Uint8Array;
     }[];
     input: ValueInfo[];
     output: ValueInfo[];
