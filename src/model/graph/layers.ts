@@ -179,12 +179,20 @@ export class NetBuilder {
     return this.scope(name, () => this.g.node('Gemm', [x, this.w(key), this.w(`${name}.bias`)], { transB: 1 }));
   }
 
-  /** The int8 weight `key` as uint8 (value + 128), from nodes on the initializer that ORT folds at load. */
+  /**
+   * The int8 weight `key` as uint8 (value + 128), from nodes on the initializer that ORT folds at load; one folded
+   * copy per weight, however many layers use it (both decoder views share their blocks).
+   */
   private unsignedInt8Weight(key: string): string {
+    const cacheKey = `${key}:uint8`;
+    const hit = this.weightValues.get(cacheKey);
+    if (hit) return hit;
     const g = this.g;
     const wide = g.node('Cast', [this.w(key)], { to: ElemType.INT32 });
     const shifted = g.node('Add', [wide, g.int32s([UNSIGNED_ZERO_POINT], [])]);
-    return g.node('Cast', [shifted], { to: ElemType.UINT8 });
+    const value = g.node('Cast', [shifted], { to: ElemType.UINT8 });
+    this.weightValues.set(cacheKey, value);
+    return value;
   }
 
   /**

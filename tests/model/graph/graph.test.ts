@@ -312,6 +312,10 @@ describe('int8 (q8) graphs (full-size architecture)', () => {
           expect(zp?.dataType).toBe(2); // UINT8
           expect([...(zp?.rawData ?? [])]).toEqual([128]);
         }
+        // One uint8 copy per stored weight, though both decoder views use each block's weights.
+        const shifts = m.graph.node.filter((n) => n.opType === 'Cast' && int8Keys.includes(n.input[0]));
+        expect(shifts.length).toBe(form === 'signed' ? 0 : new Set(matmuls.map((n) => n.input[1])).size);
+        expect(new Set(shifts.map((n) => n.input[0])).size).toBe(shifts.length);
       }
     }
   });
