@@ -34,8 +34,8 @@ Node, Chromium WASM (headless /usr/bin/chromium, the app's web/bench.html page, 
 the checkpoint's q8 copy on onnxruntime-node and on Chromium WASM (first --chromium-threads count), each stepped
 in the same rounds as its fp32 row and onnxruntime-node, with its int8/fp32 ratio, session creation and peak
 memory, and the int8 kernels alone (the app's thread calibration block in Chromium, 1 thread and each
---chromium-threads count), the floor of that ratio. Also the fp16 checkpoint's load time and memory, and video frames/s with and without the keyframe token
-cache. Writes results/bench-<date>.md and .json and prints the markdown. Takes 25-40 min on 2 cores with the
+--chromium-threads count), the floor of that ratio. Also the fp16 checkpoint's load time and memory, and video
+frames/s with and without the keyframe token cache. Writes results/bench-<date>.md and .json and prints the markdown. Takes 25-40 min on 2 cores with the
 defaults.
 
   --res 224,512          input sizes (224 = 224x224, 512 = 512x384)          default 224,512
